@@ -1,0 +1,115 @@
+"""The exception tree: every error autoquad raises derives from :class:`AutoquadError`.
+
+``AutoquadError`` subclasses ``ValueError``, so ``except ValueError`` keeps working for callers
+that do not know autoquad. Messages say what was expected, what was found and where.
+
+    AutoquadError (ValueError)
+    +-- InputError                 bad input geometry or options
+    |   +-- ParseError             malformed WKT / GeoJSON / file (with position)
+    |   +-- GeometryTypeError      not a polygon (LineString, Point, GeometryCollection, ...)
+    |   +-- EmptyGeometryError     empty geometry or collection
+    |   +-- NonFiniteError         NaN or infinite coordinate
+    |   +-- TooFewVerticesError    fewer than 3 distinct vertices in a ring
+    |   +-- ZeroAreaError          a ring or polygon with zero area
+    |   +-- SelfIntersectionError  ring crosses or touches itself (with the point)
+    |   +-- HoleError              a hole outside, crossing or touching its shell / another hole
+    |   +-- OptionError            an option out of range (kind, divisions, size, ...)
+    +-- MeshError                  a mesh that fails a check
+    |   +-- ConformityError        edges shared wrongly, hanging or duplicate nodes
+    |   +-- ElementError           clockwise, non-convex or non-positive Jacobian elements
+    |   +-- AreaError              element areas do not add up to the domain's
+    +-- FormatError                a file format cannot hold a mesh or a file cannot be read
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "AutoquadError",
+    "InputError",
+    "ParseError",
+    "GeometryTypeError",
+    "EmptyGeometryError",
+    "NonFiniteError",
+    "TooFewVerticesError",
+    "ZeroAreaError",
+    "SelfIntersectionError",
+    "HoleError",
+    "OptionError",
+    "MeshError",
+    "ConformityError",
+    "ElementError",
+    "AreaError",
+    "FormatError",
+]
+
+
+class AutoquadError(ValueError):
+    """Root of every error autoquad raises."""
+
+
+class InputError(AutoquadError):
+    """The input geometry or an option is not acceptable."""
+
+
+class ParseError(InputError):
+    """Malformed WKT, GeoJSON or file content; the message gives the position."""
+
+
+class GeometryTypeError(InputError):
+    """The geometry is not a Polygon or MultiPolygon."""
+
+
+class EmptyGeometryError(InputError):
+    """The geometry or collection is empty."""
+
+
+class NonFiniteError(InputError):
+    """A coordinate is NaN or infinite."""
+
+
+class TooFewVerticesError(InputError):
+    """A ring has fewer than 3 distinct vertices."""
+
+
+class ZeroAreaError(InputError):
+    """A ring or polygon encloses no area."""
+
+
+class SelfIntersectionError(InputError):
+    """A ring crosses or touches itself; ``point`` holds the (x, y) where."""
+
+    def __init__(self, message: str, point: tuple[float, float] | None = None):
+        super().__init__(message)
+        self.point = point
+
+
+class HoleError(InputError):
+    """A hole lies outside its shell, crosses it, or touches it or another hole."""
+
+
+class OptionError(InputError):
+    """An option (kind, divisions, size, ...) is out of range or inconsistent."""
+
+
+class MeshError(AutoquadError):
+    """A mesh fails a check; ``elements`` holds the ids of the failing elements."""
+
+    def __init__(self, message: str, elements=None):
+        super().__init__(message)
+        self.elements = elements
+
+
+class ConformityError(MeshError):
+    """Edges shared by other than one or two elements, hanging or duplicate nodes."""
+
+
+class ElementError(MeshError):
+    """Clockwise, non-convex, degenerate or non-positive-Jacobian elements."""
+
+
+class AreaError(MeshError):
+    """The element areas do not add up to the domain's area."""
+
+
+class FormatError(AutoquadError):
+    """A file format cannot hold the mesh, or a file cannot be read."""
