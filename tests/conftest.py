@@ -1,0 +1,1 @@
+"""Shared fixtures: the paper's example domains and a few real polygons."""
