@@ -9,7 +9,8 @@ A Mesh is immutable; stages return new meshes. Arrays:
     boundary_segment  (B,)   int64     input edge of that ring (edge s joins vertex s and s+1)
     coarse_cells      (M,)   int64     the coarse quad each element was made from
 
-Rings are numbered part by part: part 0's shell, its holes, part 1's shell, and so on.
+``ring_names`` names each ring; ``edge_names`` optionally names each input edge: per ring, a tuple
+of names (one per edge of that ring) or None. Rings are numbered part by part: part 0's shell, its holes, part 1's shell, and so on.
 Where no boundary is given, it is derived from the cells (edges used by one element) and every
 edge is tagged with one ring named ``"boundary"``.
 """
@@ -88,6 +89,7 @@ class Mesh:
     boundary_ring: np.ndarray | None = None
     boundary_segment: np.ndarray | None = None
     ring_names: tuple[str, ...] = ()
+    edge_names: tuple = ()
     coarse_cells: np.ndarray | None = None
     domain: Any = field(default=None, repr=False)
 
