@@ -1,0 +1,37 @@
+"""autoquad: conforming all-quadrilateral meshes of polygons, quad4 to quad25.
+
+    >>> import autoquad
+    >>> m = autoquad.mesh("POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))", kind="quad9", divisions=2)
+    >>> m.kind, m.cells.shape[1]
+    ('quad9', 9)
+"""
+
+from . import errors
+from .api import coarse_mesh, mesh
+from .check import check
+from .elements import KINDS, element
+from .errors import AutoquadError
+from .front import manual
+from .geometry import Domain, as_domain
+from .mesh import Mesh
+from .refine import align, refine
+from .upgrade import upgrade
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AutoquadError",
+    "Domain",
+    "KINDS",
+    "Mesh",
+    "align",
+    "as_domain",
+    "check",
+    "coarse_mesh",
+    "element",
+    "errors",
+    "manual",
+    "mesh",
+    "refine",
+    "upgrade",
+]

@@ -1,0 +1,260 @@
+"""Checks that a mesh is fit for finite elements; each raises a MeshError naming the elements.
+
+- conformity: every corner edge used by one or two elements; the edges used once are exactly the
+  mesh's boundary edges, lie on the domain's boundary and cover it; no node of the boundary lies
+  inside another boundary edge (hanging node); no orphan or duplicate nodes; higher-order edge
+  nodes shared by both neighbours in opposite directions; interior nodes used by one element.
+- elements: every corner cross product (L_{k-1} x L_k) . z > 0 (counter-clockwise and convex)
+  and no degenerate edge; nodes on each element's bilinear map, where det J > 0 at the corners is
+  necessary and sufficient; elsewhere det J of the element's own shape functions sampled at its
+  nodes and Gauss points (a sample, not a bound).
+- area: element areas add up to the domain's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+
+from .elements import element
+from .errors import AreaError, ConformityError, ElementError
+from .mesh import LOCAL_EDGES, Mesh
+
+__all__ = ["check", "corner_cross", "element_areas"]
+
+SHOWN = 5  # failing elements named in a message
+
+
+def _where(mesh: Mesh, ids: np.ndarray) -> str:
+    ids = np.asarray(ids)[:SHOWN]
+    centres = mesh.points[mesh.corners[ids]].mean(axis=1)
+    return ", ".join(f"{i} at ({x:.6g}, {y:.6g})" for i, (x, y) in zip(ids.tolist(), centres))
+
+
+def corner_cross(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """(M, 4) z-component of L_{k-1} x L_k at each corner k of quads ``corners`` (M, 4)."""
+    p = points[corners]
+    after = p[:, [1, 2, 3, 0]] - p
+    before = p - p[:, [3, 0, 1, 2]]
+    return before[..., 0] * after[..., 1] - before[..., 1] * after[..., 0]
+
+
+def element_areas(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """(M,) signed areas of straight-sided quads by the shoelace formula."""
+    p = points[corners]
+    q = p[:, [1, 2, 3, 0]]
+    return 0.5 * (p[..., 0] * q[..., 1] - p[..., 1] * q[..., 0]).sum(axis=1)
+
+
+def _scale(mesh: Mesh) -> float:
+    if not mesh.n_points:
+        return 1.0
+    return float(np.ptp(mesh.points, axis=0).max()) or 1.0
+
+
+def _check_elements(mesh: Mesh, rtol: float):
+    p = mesh.points[mesh.corners]
+    lengths = np.linalg.norm(p[:, [1, 2, 3, 0]] - p, axis=2)  # (M, 4), edge k
+    short = np.flatnonzero(lengths.min(axis=1) <= rtol * _scale(mesh))
+    if len(short):
+        raise ElementError(f"degenerate elements (an edge of zero length): {len(short)}, e.g. {_where(mesh, short)}", short)
+    cross = corner_cross(mesh.points, mesh.corners)
+    bad = np.flatnonzero((cross <= rtol * lengths * lengths[:, [3, 0, 1, 2]]).any(axis=1))
+    if len(bad):
+        clockwise = element_areas(mesh.points, mesh.corners[bad]) < 0
+        what = "clockwise" if clockwise.all() else "non-convex or clockwise"
+        raise ElementError(
+            f"expected counter-clockwise convex elements (all corner cross products > 0 against +z), "
+            f"got {len(bad)} {what}: {_where(mesh, bad)}",
+            bad,
+        )
+    kind = element(mesh.kind)
+    if kind.order == 1:
+        return
+    ref = (kind.nodes + 1.0) / 2.0  # (k, 2) in the unit square
+    u, v = ref[:, 0], ref[:, 1]
+    weights = np.stack([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v], axis=1)
+    expected = np.einsum("kc,mcd->mkd", weights, p)
+    off = np.abs(mesh.points[mesh.cells] - expected).max(axis=(1, 2)) > rtol * lengths.max(axis=1)
+    curved = np.flatnonzero(off)
+    if len(curved):
+        _check_sampled_jacobian(mesh, kind, curved)
+
+
+def _check_sampled_jacobian(mesh: Mesh, kind, ids: np.ndarray):
+    g = np.array([-np.sqrt(3 / 5), 0.0, np.sqrt(3 / 5)])
+    gauss = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    samples = np.concatenate([kind.nodes, gauss])
+    grad = kind.shape_grad(samples)  # (S, k, 2)
+    jac = np.einsum("skr,mkd->msdr", grad, mesh.points[mesh.cells[ids]])
+    det = jac[..., 0, 0] * jac[..., 1, 1] - jac[..., 0, 1] * jac[..., 1, 0]
+    bad = ids[(det <= 0).any(axis=1)]
+    if len(bad):
+        raise ElementError(
+            f"expected det J > 0 at nodes and Gauss points of every element, got {len(bad)} "
+            f"elements with det J <= 0: {_where(mesh, bad)}",
+            bad,
+        )
+
+
+def _check_edges(mesh: Mesh, scale: float, rtol: float):
+    table = mesh.edge_table
+    over = np.flatnonzero(table.counts > 2)
+    if len(over):
+        cells = np.flatnonzero(np.isin(table.cell_edges, over).any(axis=1))
+        raise ConformityError(
+            f"expected every edge shared by at most two elements, got {len(over)} edges shared by "
+            f"more, e.g. nodes {table.edges[over[0]].tolist()}; elements {_where(mesh, cells)}",
+            cells,
+        )
+    cell, local = np.nonzero(table.counts[table.cell_edges] == 1)
+    topo = mesh.corners[cell[:, None], LOCAL_EDGES[local]]
+    n = np.int64(mesh.n_points)
+    topo_keys = np.sort(topo[:, 0] * n + topo[:, 1])
+    given = mesh.boundary_edges
+    given_keys = np.sort(given[:, 0] * n + given[:, 1])
+    if len(topo_keys) != len(given_keys) or (topo_keys != given_keys).any():
+        stray = np.setxor1d(topo_keys, given_keys)[:SHOWN]
+        raise ConformityError(
+            f"expected the edges used by one element to be the boundary edges (domain on the left), "
+            f"got {len(topo_keys)} such edges against {len(given_keys)} boundary edges; differing "
+            f"edges (node pairs): {[[int(k // n), int(k % n)] for k in stray]}",
+            np.unique(cell),
+        )
+    _check_hanging(mesh, topo, scale, rtol)
+    _check_edge_nodes(mesh, table)
+
+
+def _check_hanging(mesh: Mesh, boundary: np.ndarray, scale: float, rtol: float):
+    """No boundary node may lie inside a boundary edge (at an end is fine: parts may touch there)."""
+    if not len(boundary):
+        return
+    lines = shapely.linestrings(mesh.points[boundary])
+    nodes = np.unique(boundary)
+    pts = shapely.points(mesh.points[nodes])
+    tree = shapely.STRtree(lines)
+    pi, li = tree.query(pts, predicate="dwithin", distance=rtol * scale)
+    node = nodes[pi]
+    xy, ends = mesh.points[node], mesh.points[boundary[li]]
+    tol = rtol * scale
+    inside = (np.linalg.norm(ends[:, 0] - xy, axis=1) > tol) & (np.linalg.norm(ends[:, 1] - xy, axis=1) > tol)
+    if inside.any():
+        hit = node[inside][:SHOWN]
+        cells = np.flatnonzero(np.isin(mesh.corners, hit).any(axis=1))
+        raise ConformityError(
+            f"expected no hanging nodes, got node(s) {hit.tolist()} lying inside edges of other "
+            f"elements; elements {_where(mesh, cells)}",
+            cells,
+        )
+
+
+def _check_edge_nodes(mesh: Mesh, table):
+    kind = element(mesh.kind)
+    p = kind.order
+    used = np.bincount(mesh.cells.ravel(), minlength=mesh.n_points)
+    orphans = np.flatnonzero(used == 0)
+    if len(orphans):
+        raise ConformityError(
+            f"expected every node used by an element, got {len(orphans)} unused nodes, e.g. "
+            f"{orphans[:SHOWN].tolist()} at {mesh.points[orphans[:SHOWN]].tolist()}"
+        )
+    if p == 1:
+        return
+    seqs = mesh.cells[:, kind.edge_nodes[:, 1:-1]]  # (M, 4, p-1), in each element's direction
+    canon = np.where(table.forward[..., None], seqs, seqs[..., ::-1]).reshape(-1, p - 1)
+    edge_of = table.cell_edges.ravel()
+    last = np.empty(len(table.edges), dtype=np.int64)
+    last[edge_of] = np.arange(len(edge_of))
+    partner = last[edge_of]
+    mismatch = (canon != canon[partner]).any(axis=1)
+    interior = mesh.cells[:, 4 + 4 * (p - 1):]
+    role = np.zeros(mesh.n_points, dtype=np.int64)
+    for bit, ids in ((1, mesh.corners), (2, seqs), (4, interior)):
+        role[ids.ravel()] |= bit
+    mixed = np.isin(role, (1, 2, 4), invert=True)
+    bad = mismatch.reshape(-1, 4).any(axis=1) | mixed[mesh.cells].any(axis=1)
+    if len(interior):
+        bad |= (used[interior] != 1).any(axis=1)
+    if bad.any():
+        cells = np.flatnonzero(bad)
+        raise ConformityError(
+            "expected higher-order edge nodes shared by both neighbours (in opposite directions), "
+            "interior nodes used by one element, and corner, edge and interior nodes distinct; got "
+            f"{len(cells)} inconsistent elements: {_where(mesh, cells)}",
+            cells,
+        )
+
+
+def _check_duplicates(mesh: Mesh, scale: float, rtol: float):
+    """No two nodes of one connected piece at the same place (parts touching at a point may)."""
+    if mesh.n_points < 2:
+        return
+    cell = rtol * scale
+    origin = mesh.points.min(axis=0)
+    span = np.int64(np.ceil(scale / cell) + 3)
+    for shift in (0.0, 0.5):
+        q = np.floor((mesh.points - origin) / cell + shift).astype(np.int64)
+        keys = q[:, 0] * span + q[:, 1]
+        order = np.argsort(keys, kind="stable")
+        same = np.flatnonzero(keys[order][1:] == keys[order][:-1])
+        if not len(same):
+            continue
+        a, b = order[same], order[same + 1]
+        piece = _pieces(mesh)
+        clash = piece[a] == piece[b]
+        if clash.any():
+            raise ConformityError(
+                f"expected distinct nodes, got {int(clash.sum())} pairs of nodes sharing a position, "
+                f"e.g. nodes {a[clash][0]} and {b[clash][0]} at {mesh.points[a[clash][0]].tolist()}"
+            )
+
+
+def _pieces(mesh: Mesh) -> np.ndarray:
+    """(N,) connected piece of every node (elements joined through shared nodes)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    cells = mesh.cells
+    rows = np.repeat(cells[:, 0], cells.shape[1])
+    graph = coo_matrix((np.ones(rows.size), (rows, cells.ravel())), shape=(mesh.n_points,) * 2)
+    return connected_components(graph, directed=False)[1]
+
+
+def _check_domain(mesh: Mesh, domain, scale: float, rtol: float):
+    areas = element_areas(mesh.points, mesh.corners)
+    total, want = float(areas.sum()), float(domain.area)
+    if abs(total - want) > rtol * max(want, scale * scale * rtol):
+        raise AreaError(f"expected element areas to add up to the domain's {want:.12g}, got {total:.12g}")
+    edges = mesh.boundary_edges
+    if not len(edges):
+        return
+    ends = mesh.points[edges]
+    probes = np.concatenate([ends[:, 0], ends[:, 1], ends.mean(axis=1)])
+    off = shapely.distance(domain.boundary, shapely.points(probes)) > rtol * scale
+    if off.any():
+        bad = np.flatnonzero(off.reshape(3, -1).any(axis=0))[:SHOWN]
+        raise ConformityError(
+            f"expected every boundary edge on the domain's boundary, got {int(off.reshape(3, -1).any(0).sum())} "
+            f"edges off it, e.g. nodes {edges[bad].tolist()}"
+        )
+    length = float(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).sum())
+    if abs(length - domain.boundary.length) > rtol * domain.boundary.length * 10:
+        raise ConformityError(
+            f"expected boundary edges covering the domain's boundary of length "
+            f"{domain.boundary.length:.12g}, got a total length of {length:.12g}"
+        )
+
+
+def check(mesh: Mesh, domain=None, rtol: float = 1e-9) -> None:
+    """Raise a MeshError subclass unless ``mesh`` is conforming, valid and covers its domain.
+
+    ``domain``: a shapely polygon to check against (default ``mesh.domain``); without one the
+    area and boundary-coverage checks are skipped. ``rtol``: relative to the mesh's extent.
+    """
+    scale = _scale(mesh)
+    _check_elements(mesh, rtol)
+    _check_edges(mesh, scale, rtol)
+    _check_duplicates(mesh, scale, rtol)
+    domain = mesh.domain if domain is None else domain
+    if domain is not None:
+        _check_domain(mesh, domain, scale, rtol)

@@ -1,0 +1,198 @@
+"""The bilinear lattice: refining and upgrading in one vectorised step.
+
+Each coarse quad (corners P0..P3, CCW) is the image of the unit square under the paper's bilinear
+map (eq. 5a/5b)::
+
+    x(u, v) = P0 + u (P1 - P0) + v (P3 - P0) + u v (P0 - P1 + P2 - P3)
+
+Divided m x n into elements of order p, its nodes sit on the (p m + 1) x (p n + 1) lattice
+u = I / (p m), v = J / (p n). A lattice position is a node when the kind has a node at its place
+in the element, (I mod p, J mod p); edge positions always are. Numbering:
+
+    [ coarse corners | nodes inside coarse edges | nodes inside coarse quads ]
+
+Nodes inside a coarse edge exist once and are listed from its lower to its higher corner id; each
+quad reads them in its own direction, so neighbours share them. Nodes inside a coarse quad are
+listed layer by layer (v, then u), as in the paper's matrix ``rr``.
+
+         J
+    PV   3 ---- edge 2 (I decreasing) ---- 2
+         |                                 |
+      edge 3 (J decreasing)         edge 1 (J increasing)
+         |                                 |
+     0   0 ---- edge 0 (I increasing) ---- 1
+         0                                PU   I
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .elements import element
+from .errors import OptionError
+from .mesh import Mesh, edge_table
+
+__all__ = ["lattice_mesh"]
+
+
+def _compact_corners(mesh: Mesh):
+    """Corner points and quads renumbered 0..V-1 (drops higher-order nodes), and the old->new map."""
+    used, quads = np.unique(mesh.corners, return_inverse=True)
+    remap = np.full(mesh.n_points, -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    return mesh.points[used], quads.reshape(-1, 4).astype(np.int64), remap
+
+
+def _node_table(kind) -> np.ndarray:
+    """(p, p) bool: True where lattice offset (i mod p, j mod p) holds a node of ``kind``."""
+    p = kind.order
+    table = np.zeros((p, p), dtype=bool)
+    lat = np.asarray(kind.lattice) % p
+    table[lat[:, 0], lat[:, 1]] = True
+    table[0, :] = table[:, 0] = True
+    return table
+
+
+def _edge_counts(table, quads, cu, cv):
+    """Lattice steps along every coarse edge; raises OptionError where neighbours disagree."""
+    per_side = np.stack([cu, cv, cu, cv], axis=1)  # (C, 4)
+    counts = np.zeros(len(table.edges), dtype=np.int64)
+    counts[table.cell_edges] = per_side
+    bad = np.flatnonzero((counts[table.cell_edges] != per_side).any(axis=1))
+    if len(bad):
+        edge = table.cell_edges[bad[0]][counts[table.cell_edges[bad[0]]] != per_side[bad[0]]][0]
+        owners = np.flatnonzero((table.cell_edges == edge).any(axis=1))
+        raise OptionError(
+            "divisions are not conforming: expected equal division counts on both sides of every "
+            f"shared coarse edge, got {sorted(set(per_side[table.cell_edges == edge].tolist()))} "
+            f"on the edge between coarse quads {owners.tolist()} (corners {table.edges[edge].tolist()})"
+        )
+    return counts
+
+
+def _ranks(counts: np.ndarray):
+    """For groups of sizes ``counts``: group id and rank within group of every member."""
+    group = np.repeat(np.arange(len(counts)), counts)
+    starts = np.cumsum(counts) - counts
+    return group, np.arange(len(group)) - starts[group]
+
+
+def lattice_mesh(mesh: Mesh, m, n, kind: str) -> Mesh:
+    """Divide every corner quad of ``mesh`` into m x n elements of ``kind``.
+
+    m, n: ints or (C,) int arrays, one per coarse quad (m along edges 0 and 2, n along 1 and 3).
+    """
+    kind = element(kind)
+    p = kind.order
+    corners_xy, quads, remap = _compact_corners(mesh)
+    n_quads, n_corners = len(quads), len(corners_xy)
+    m = np.broadcast_to(np.asarray(m, dtype=np.int64), (n_quads,))
+    n = np.broadcast_to(np.asarray(n, dtype=np.int64), (n_quads,))
+    if n_quads and (m.min() < 1 or n.min() < 1):
+        raise OptionError(f"divisions: expected positive integers, got {min(m.min(), n.min())}")
+    table = edge_table(quads, n_corners)
+    steps = _edge_counts(table, quads, p * m, p * n)
+
+    # nodes inside coarse edges, lower corner id to higher
+    inner = steps - 1
+    edge_start = n_corners + np.cumsum(inner) - inner
+    e, k = _ranks(inner)
+    t = ((k + 1) / steps[e])[:, None]
+    lo, hi = table.edges[e, 0], table.edges[e, 1]
+    edge_xy = corners_xy[lo] * (1.0 - t) + corners_xy[hi] * t
+
+    node_table = _node_table(kind)
+    n_elem = m * n
+    elem_start = np.cumsum(n_elem) - n_elem
+    cells = np.empty((int(n_elem.sum()), kind.n_nodes), dtype=np.int64)
+    lat = np.asarray(kind.lattice)
+    chains = [[] for _ in range(4)]  # per local edge: (quads, corner chain (Qg, L+1)) per group
+    next_id = n_corners + int(inner.sum())
+    interior_xy = []
+
+    groups, group_of = np.unique(np.stack([m, n], axis=1), axis=0, return_inverse=True)
+    for g, (mu, nv) in enumerate(groups):
+        qs = np.flatnonzero(group_of.ravel() == g)
+        pu, pv = p * mu, p * nv
+        grid = np.full((len(qs), pv + 1, pu + 1), -1, dtype=np.int64)
+        q4 = quads[qs]
+        grid[:, 0, 0], grid[:, 0, pu], grid[:, pv, pu], grid[:, pv, 0] = q4.T
+        for local, length in enumerate((pu, pv, pu, pv)):
+            edge = table.cell_edges[qs, local]
+            idx = np.arange(length - 1)
+            fwd = table.forward[qs, local][:, None]
+            seq = edge_start[edge][:, None] + np.where(fwd, idx, length - 2 - idx)
+            if local == 0:
+                grid[:, 0, 1:pu] = seq
+            elif local == 1:
+                grid[:, 1:pv, pu] = seq
+            elif local == 2:
+                grid[:, pv, 1:pu] = seq[:, ::-1]
+            else:
+                grid[:, 1:pv, 0] = seq[:, ::-1]
+
+        jj, ii = np.mgrid[1:pv, 1:pu]
+        used = node_table[ii % p, jj % p]
+        ju, iu = jj[used], ii[used]
+        n_used = len(ju)
+        grid[:, ju, iu] = next_id + np.arange(len(qs) * n_used).reshape(len(qs), n_used)
+        next_id += len(qs) * n_used
+        u, v = iu / pu, ju / pv
+        weights = np.stack([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v], axis=1)
+        interior_xy.append(np.einsum("sk,qkd->qsd", weights, corners_xy[q4]).reshape(-1, 2))
+
+        b, a = np.mgrid[0:nv, 0:mu]
+        rows = b[..., None] * p + lat[:, 1]
+        cols = a[..., None] * p + lat[:, 0]
+        cells[(elem_start[qs][:, None] + np.arange(mu * nv)).ravel()] = grid[:, rows, cols].reshape(
+            -1, kind.n_nodes
+        )
+        chains[0].append((qs, grid[:, 0, 0 : pu + 1 : p]))
+        chains[1].append((qs, grid[:, 0 : pv + 1 : p, pu]))
+        chains[2].append((qs, grid[:, pv, pu::-p]))
+        chains[3].append((qs, grid[:, pv::-p, 0]))
+
+    points = np.concatenate([corners_xy, edge_xy, *interior_xy]) if n_quads else corners_xy
+    boundary = _fine_boundary(mesh, remap, table, n_corners, m, n, chains)
+    return Mesh(
+        points,
+        cells,
+        kind.name,
+        boundary_edges=boundary[0],
+        boundary_ring=boundary[1],
+        boundary_segment=boundary[2],
+        ring_names=mesh.ring_names,
+        edge_names=mesh.edge_names,
+        coarse_cells=np.repeat(mesh.coarse_cells, n_elem),
+        domain=mesh.domain,
+    )
+
+
+def _fine_boundary(mesh, remap, table, n_corners, m, n, chains):
+    """Split every coarse boundary edge into its fine corner edges, keeping ring and segment."""
+    b = remap[mesh.boundary_edges]
+    keys_all = table.edges[:, 0] * n_corners + table.edges[:, 1]
+    b_keys = b.min(axis=1) * n_corners + b.max(axis=1)
+    pos = np.searchsorted(keys_all, b_keys)
+    pos = np.minimum(pos, len(keys_all) - 1)
+    if len(b) and ((b < 0).any() or (keys_all[pos] != b_keys).any() or (table.counts[pos] != 1).any()):
+        raise OptionError("boundary_edges: expected edges used by exactly one coarse quad")
+    owner_cell, owner_local = np.nonzero(table.counts[table.cell_edges] == 1)
+    owner = np.full((len(table.edges), 2), -1, dtype=np.int64)
+    owner[table.cell_edges[owner_cell, owner_local]] = np.stack([owner_cell, owner_local], axis=1)
+    b_cell, b_local = owner[pos, 0], owner[pos, 1]
+    pieces = np.where(b_local % 2 == 0, m[b_cell], n[b_cell])
+    out_start = np.cumsum(pieces) - pieces
+    edges = np.empty((int(pieces.sum()), 2), dtype=np.int64)
+    slot_of = np.full((len(m), 4), -1, dtype=np.int64)
+    slot_of[b_cell, b_local] = np.arange(len(b))
+    for local in range(4):
+        for qs, chain in chains[local]:
+            slot = slot_of[qs, local]
+            hit = slot >= 0
+            if not hit.any():
+                continue
+            c = chain[hit]
+            rows = out_start[slot[hit]][:, None] + np.arange(c.shape[1] - 1)
+            edges[rows.ravel()] = np.stack([c[:, :-1], c[:, 1:]], axis=-1).reshape(-1, 2)
+    return edges, np.repeat(mesh.boundary_ring, pieces), np.repeat(mesh.boundary_segment, pieces)

@@ -1,0 +1,146 @@
+"""Bilinear refiner and element upgrader: node counts, node placement, sharing, paper's figures."""
+
+import numpy as np
+import pytest
+import shapely
+
+import autoquad
+from autoquad.check import element_areas
+from autoquad.errors import OptionError
+from conftest import NINEGON_POINTS, NINEGON_QUADS, NINEGON_RING, PAPER_MANUAL, QUADRILATERAL_RING
+
+KINDS = list(autoquad.KINDS)
+
+
+def paper_map(corners, u, v):
+    """Eq. 5a/5b of the paper: x = x1 + u(x2-x1) + v(x4-x1) + uv(x1-x2+x3-x4)."""
+    x1, x2, x3, x4 = corners
+    return x1 + u * (x2 - x1) + v * (x4 - x1) + u * v * (x1 - x2 + x3 - x4)
+
+
+def formula_nodes(kind, v, e, f):
+    return {
+        "quad4": v, "quad8": v + e, "quad9": v + e + f, "quad12": v + 2 * e,
+        "quad16": v + 2 * e + 4 * f, "quad17": v + 3 * e + f, "quad25": v + 3 * e + 9 * f,
+    }[kind]
+
+
+def one_quad():
+    return autoquad.Mesh(QUADRILATERAL_RING, [[0, 1, 2, 3]])
+
+
+@pytest.mark.parametrize(
+    "divisions, kind, nodes",
+    [((4, 4), "quad8", 65), ((4, 4), "quad17", 161), ((4, 4), "quad25", 289),
+     ((8, 9), "quad4", 90), ((8, 9), "quad8", 251), ((8, 9), "quad9", 323)],
+)
+def test_paper_figure_node_counts(divisions, kind, nodes):
+    m = autoquad.upgrade(autoquad.refine(one_quad(), divisions=divisions), kind)
+    assert m.n_points == nodes
+    assert m.n_cells == divisions[0] * divisions[1]
+    autoquad.check(m, domain=shapely.Polygon(QUADRILATERAL_RING))
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("name", sorted(PAPER_MANUAL))
+def test_paper_manual_mode_every_kind(name, kind):
+    points, quads, ring = PAPER_MANUAL[name]
+    coarse = autoquad.Mesh(points, quads)
+    m = autoquad.upgrade(autoquad.refine(coarse, divisions=3), kind)
+    autoquad.check(m, domain=shapely.Polygon(ring))
+    table = autoquad.refine(coarse, divisions=3).edge_table
+    v, e, f = len(np.unique(table.edges)), len(table.edges), m.n_cells
+    assert m.n_points == formula_nodes(kind, v, e, f)
+    assert v - e + f == 1  # Euler, one simply connected domain
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_fused_refine_upgrade_equals_two_steps(kind):
+    coarse = autoquad.Mesh(NINEGON_POINTS, NINEGON_QUADS)
+    a = autoquad.refine(coarse, 2, kind)
+    b = autoquad.upgrade(autoquad.refine(coarse, 2), kind)
+    np.testing.assert_allclose(a.points[a.cells], b.points[b.cells], atol=1e-15)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_nodes_lie_on_the_paper_bilinear_map(kind):
+    coarse = autoquad.Mesh(NINEGON_POINTS, NINEGON_QUADS)
+    m, n = 3, 2
+    fine = autoquad.refine(coarse, (m, n), kind)
+    ref = (autoquad.element(kind).nodes + 1) / 2  # local (s, t) in the unit square
+    cells = fine.cells.reshape(len(NINEGON_QUADS), n, m, -1)
+    b, a = np.mgrid[0:n, 0:m]
+    u = (a[..., None] + ref[:, 0]) / m
+    v = (b[..., None] + ref[:, 1]) / n
+    for q, quad in enumerate(NINEGON_QUADS):
+        want = paper_map(NINEGON_POINTS[quad][:, None, None, None, :], u[..., None], v[..., None])
+        np.testing.assert_allclose(fine.points[cells[q]], want, atol=1e-14)
+
+
+@pytest.mark.parametrize("kind", KINDS[1:])
+def test_neighbours_share_edge_nodes_in_opposite_order(kind):
+    fine = autoquad.refine(autoquad.Mesh(NINEGON_POINTS, NINEGON_QUADS), 2, kind)
+    el = autoquad.element(kind)
+    seq = fine.cells[:, el.edge_nodes]  # (M, 4, p+1) corner, inner..., corner
+    table = fine.edge_table
+    flat_edges = table.cell_edges.ravel()
+    flat = seq.reshape(-1, el.order + 1)
+    shared = np.flatnonzero(table.counts == 2)
+    for edge in shared[:50]:
+        a, b = np.flatnonzero(flat_edges == edge)
+        np.testing.assert_array_equal(flat[a], flat[b][::-1])
+
+
+def test_coarse_cells_track_origin_and_area():
+    coarse = autoquad.Mesh(NINEGON_POINTS, NINEGON_QUADS)
+    fine = autoquad.refine(coarse, (3, 2))
+    assert np.bincount(fine.coarse_cells).tolist() == [6] * 5
+    fine_area = element_areas(fine.points, fine.corners)
+    coarse_area = element_areas(coarse.points, coarse.corners)
+    np.testing.assert_allclose(np.bincount(fine.coarse_cells, weights=fine_area), coarse_area, rtol=1e-13)
+
+
+def test_refine_twice_equals_refine_by_product():
+    coarse = autoquad.Mesh(NINEGON_POINTS, NINEGON_QUADS)
+    twice = autoquad.refine(autoquad.refine(coarse, 2), 3)
+    once = autoquad.refine(coarse, 6)
+    assert twice.n_points == once.n_points and twice.n_cells == once.n_cells
+    np.testing.assert_allclose(np.sort(twice.points, axis=0), np.sort(once.points, axis=0), atol=1e-14)
+    assert np.array_equal(np.unique(twice.coarse_cells), np.arange(5))
+
+
+def test_nonconforming_divisions_name_the_edge():
+    coarse = autoquad.Mesh(NINEGON_POINTS, NINEGON_QUADS[[0, 1]])
+    per_quad = np.array([[2, 2], [3, 3]])
+    with pytest.raises(OptionError, match="not conforming.*coarse quads \\[0, 1\\]"):
+        autoquad.refine(coarse, per_quad)
+
+
+@pytest.mark.parametrize("bad", [0, -1, (2, 0), 1.5, "4", (1, 2, 3)])
+def test_bad_divisions(bad):
+    with pytest.raises(OptionError, match="divisions"):
+        autoquad.refine(one_quad(), bad)
+
+
+def test_align_makes_unequal_divisions_conforming():
+    rotated = NINEGON_QUADS.copy()
+    rotated[2] = np.roll(rotated[2], 1)
+    coarse = autoquad.Mesh(NINEGON_POINTS, rotated)
+    with pytest.raises(OptionError, match="not conforming"):
+        autoquad.refine(coarse, (2, 3))
+    fine = autoquad.refine(autoquad.align(coarse), (2, 3), "quad9")
+    autoquad.check(fine, domain=shapely.Polygon(NINEGON_RING))
+
+
+def test_align_refuses_turning_chords():
+    coarse = autoquad.coarse_mesh(shapely.box(0, 0, 1, 1))
+    with pytest.raises(OptionError, match="turns back"):
+        autoquad.align(coarse)
+
+
+def test_upgrade_keeps_boundary_tags():
+    coarse = autoquad.coarse_mesh(shapely.Polygon([(0, 0), (2, 0), (2, 1), (0, 1)], [[(0.5, 0.25), (1, 0.25), (1, 0.75)]]))
+    fine = autoquad.upgrade(autoquad.refine(coarse, 3), "quad16")
+    assert len(fine.boundary_edges) == 3 * len(coarse.boundary_edges)
+    assert np.bincount(fine.boundary_ring).tolist() == (3 * np.bincount(coarse.boundary_ring)).tolist()
+    assert fine.ring_names == ("outer", "hole-0")
