@@ -31,19 +31,25 @@ def _where(mesh: Mesh, ids: np.ndarray) -> str:
     return ", ".join(f"{i} at ({x:.6g}, {y:.6g})" for i, (x, y) in zip(ids.tolist(), centres))
 
 
+NEXT, PREV = [1, 2, 3, 0], [3, 0, 1, 2]
+
+
+def _edge_vectors(points: np.ndarray, corners: np.ndarray):
+    """(dx, dy), each (M, 4): edge k runs from corner k to corner k+1."""
+    x, y = points[:, 0][corners], points[:, 1][corners]
+    return x[:, NEXT] - x, y[:, NEXT] - y
+
+
 def corner_cross(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """(M, 4) z-component of L_{k-1} x L_k at each corner k of quads ``corners`` (M, 4)."""
-    p = points[corners]
-    after = p[:, [1, 2, 3, 0]] - p
-    before = p - p[:, [3, 0, 1, 2]]
-    return before[..., 0] * after[..., 1] - before[..., 1] * after[..., 0]
+    dx, dy = _edge_vectors(points, corners)
+    return dx[:, PREV] * dy - dy[:, PREV] * dx
 
 
 def element_areas(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """(M,) signed areas of straight-sided quads by the shoelace formula."""
-    p = points[corners]
-    q = p[:, [1, 2, 3, 0]]
-    return 0.5 * (p[..., 0] * q[..., 1] - p[..., 1] * q[..., 0]).sum(axis=1)
+    x, y = points[:, 0][corners], points[:, 1][corners]
+    return 0.5 * (x * y[:, NEXT] - y * x[:, NEXT]).sum(axis=1)
 
 
 def _scale(mesh: Mesh) -> float:
@@ -53,13 +59,13 @@ def _scale(mesh: Mesh) -> float:
 
 
 def _check_elements(mesh: Mesh, rtol: float):
-    p = mesh.points[mesh.corners]
-    lengths = np.linalg.norm(p[:, [1, 2, 3, 0]] - p, axis=2)  # (M, 4), edge k
+    dx, dy = _edge_vectors(mesh.points, mesh.corners)
+    lengths = np.hypot(dx, dy)  # (M, 4), edge k
     short = np.flatnonzero(lengths.min(axis=1) <= rtol * _scale(mesh))
     if len(short):
         raise ElementError(f"degenerate elements (an edge of zero length): {len(short)}, e.g. {_where(mesh, short)}", short)
-    cross = corner_cross(mesh.points, mesh.corners)
-    bad = np.flatnonzero((cross <= rtol * lengths * lengths[:, [3, 0, 1, 2]]).any(axis=1))
+    cross = dx[:, PREV] * dy - dy[:, PREV] * dx
+    bad = np.flatnonzero((cross <= rtol * lengths * lengths[:, PREV]).any(axis=1))
     if len(bad):
         clockwise = element_areas(mesh.points, mesh.corners[bad]) < 0
         what = "clockwise" if clockwise.all() else "non-convex or clockwise"
@@ -71,11 +77,14 @@ def _check_elements(mesh: Mesh, rtol: float):
     kind = element(mesh.kind)
     if kind.order == 1:
         return
-    ref = (kind.nodes + 1.0) / 2.0  # (k, 2) in the unit square
+    ref = (kind.nodes[4:] + 1.0) / 2.0  # (k-4, 2) extra nodes in the unit square
     u, v = ref[:, 0], ref[:, 1]
-    weights = np.stack([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v], axis=1)
-    expected = np.einsum("kc,mcd->mkd", weights, p)
-    off = np.abs(mesh.points[mesh.cells] - expected).max(axis=(1, 2)) > rtol * lengths.max(axis=1)
+    weights = np.stack([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v])  # (4, k-4)
+    tol = rtol * lengths.max(axis=1)
+    off = np.zeros(mesh.n_cells, dtype=bool)
+    for axis in (0, 1):
+        coord = mesh.points[:, axis]
+        off |= np.abs(coord[mesh.cells[:, 4:]] - coord[mesh.corners] @ weights).max(axis=1) > tol
     curved = np.flatnonzero(off)
     if len(curved):
         _check_sampled_jacobian(mesh, kind, curved)

@@ -1,0 +1,118 @@
+"""autoquad.check: passes on good meshes, names the failing elements on every kind of bad one."""
+
+import numpy as np
+import pytest
+import shapely
+
+import autoquad
+from autoquad.errors import AreaError, ConformityError, ElementError, MeshError
+
+GRID = np.array([(x, y) for y in range(3) for x in range(3)], dtype=float)  # 3 x 3 nodes
+GRID_QUADS = np.array([[0, 1, 4, 3], [1, 2, 5, 4], [3, 4, 7, 6], [4, 5, 8, 7]])
+
+
+def grid(kind="quad4"):
+    return autoquad.upgrade(autoquad.Mesh(GRID, GRID_QUADS), kind)
+
+
+def test_good_grid_passes_every_kind():
+    for kind in autoquad.KINDS:
+        autoquad.check(grid(kind), domain=shapely.box(0, 0, 2, 2))
+
+
+def test_clockwise_element_is_named():
+    cells = GRID_QUADS.copy()
+    cells[2] = cells[2][::-1]
+    with pytest.raises(ElementError, match=r"clockwise.*2 at \(0\.5, 1\.5\)") as info:
+        autoquad.check(autoquad.Mesh(GRID, cells))
+    assert info.value.elements.tolist() == [2]
+
+
+def test_nonconvex_dart_is_refused():
+    dart = autoquad.Mesh([(0, 0), (2, 0), (0.5, 0.5), (0, 2)], [[0, 1, 2, 3]])
+    with pytest.raises(ElementError, match="non-convex"):
+        autoquad.check(dart)
+
+
+def test_degenerate_edge_is_refused():
+    m = autoquad.Mesh([(0, 0), (1, 0), (1, 1), (1, 1)], [[0, 1, 2, 3]])
+    with pytest.raises(ElementError, match="zero length"):
+        autoquad.check(m)
+
+
+def test_hanging_node_is_found():
+    # left: one big quad; right: two small quads meeting the big one at node 6 (mid-edge)
+    points = [(0, 0), (1, 0), (1, 2), (0, 2), (2, 0), (2, 2), (1, 1), (2, 1)]
+    cells = [[0, 1, 2, 3], [1, 4, 7, 6], [6, 7, 5, 2]]
+    with pytest.raises(ConformityError, match="hanging"):
+        autoquad.check(autoquad.Mesh(points, cells))
+
+
+def test_edge_shared_by_three_elements():
+    points = [(0, 0), (1, 0), (1, 1), (0, 1), (2, 0), (2, 1), (1, -1), (0, -1)]
+    cells = [[0, 1, 2, 3], [1, 4, 5, 2], [0, 1, 2, 3]]
+    with pytest.raises(ConformityError, match="at most two"):
+        autoquad.check(autoquad.Mesh(points, cells))
+
+
+def test_duplicate_node_is_found():
+    points = np.vstack([GRID, GRID[4]])
+    cells = GRID_QUADS.copy()
+    cells[3, 0] = 9  # element 3 uses a copy of the centre node
+    with pytest.raises(ConformityError):
+        autoquad.check(autoquad.Mesh(points, cells))
+
+
+def test_orphan_node_is_found():
+    m = autoquad.Mesh(np.vstack([GRID, [5, 5]]), GRID_QUADS)
+    with pytest.raises(ConformityError, match="unused nodes"):
+        autoquad.check(m)
+
+
+def test_unshared_higher_order_edge_node():
+    m = grid("quad9")
+    # give element 1 its own copy of the mid-edge node it shares with element 0
+    el = autoquad.element("quad9")
+    shared_local = 7  # edge 3 (corner 3 -> 0) of element 1 is element 0's edge 1
+    node = m.cells[1, shared_local]
+    points = np.vstack([m.points, m.points[node]])
+    cells = m.cells.copy()
+    cells[1, shared_local] = len(m.points)
+    assert el.edge_nodes[3, 1] == shared_local
+    with pytest.raises(ConformityError):
+        autoquad.check(m.replace(points=points, cells=cells))
+
+
+def test_curved_quad9_with_negative_interior_jacobian():
+    # quality.md: top mid-edge node moved to (0.5, t): corner det J fine, minimum 0.75 t - 0.5
+    square = autoquad.upgrade(autoquad.Mesh([(0, 0), (1, 0), (1, 1), (0, 1)], [[0, 1, 2, 3]]), "quad9")
+    top_mid = square.cells[0, 6]
+    points = square.points.copy()
+    points[top_mid] = (0.5, 0.55)
+    with pytest.raises(ElementError, match="det J"):
+        autoquad.check(square.replace(points=points))
+    points[top_mid] = (0.5, 0.9)  # curved but valid (0.75 t - 0.5 > 0)
+    autoquad.check(square.replace(points=points))
+
+
+def test_area_mismatch_against_domain():
+    with pytest.raises(AreaError, match="add up"):
+        autoquad.check(grid(), domain=shapely.box(0, 0, 2, 3))
+
+
+def test_boundary_off_the_domain():
+    domain = shapely.affinity.translate(shapely.box(0, 0, 2, 2), 0.5, 0)  # same area, elsewhere
+    with pytest.raises(ConformityError, match="on the domain's boundary"):
+        autoquad.check(grid(), domain=domain)
+
+
+def test_given_boundary_must_match_topology():
+    m = grid()
+    with pytest.raises(ConformityError, match="boundary edges"):
+        autoquad.check(m.replace(boundary_edges=m.boundary_edges[1:], boundary_ring=m.boundary_ring[1:],
+                                 boundary_segment=m.boundary_segment[1:]))
+
+
+def test_all_mesh_errors_are_value_errors():
+    assert issubclass(MeshError, ValueError)
+    assert issubclass(MeshError, autoquad.AutoquadError)
