@@ -64,8 +64,8 @@ def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None):
     touch at a point do not share a node.
     """
     domain = as_domain(domain)
-    if not 0.0 < min_angle <= 34.0:
-        raise OptionError(f"min_angle: expected a value in (0, 34] degrees, got {min_angle}")
+    if not 0.0 < min_angle <= 33.0:
+        raise OptionError(f"min_angle: expected a value in (0, 33] degrees (Triangle may not terminate above), got {min_angle}")
     points, tris, seg_edges, seg_ring, seg_edge = [], [], [], [], []
     offset = 0
     for part in range(len(domain.polygon.geoms)):
