@@ -8,6 +8,7 @@
 
 from . import errors
 from .api import coarse_mesh, mesh
+from .batch import mesh_many
 from .check import check
 from .elements import KINDS, element
 from .errors import AutoquadError
@@ -32,6 +33,7 @@ __all__ = [
     "errors",
     "manual",
     "mesh",
+    "mesh_many",
     "refine",
     "upgrade",
 ]

@@ -1,0 +1,563 @@
+"""Batch meshing: many polygons, one result per polygon, on local processes or a Dask cluster.
+
+    mesh_many(geometries, **options)   -> [Result]        meshes in memory, one per geometry
+    run_batch(inputs, out, **options)  -> BatchSummary    one file per feature + summary.json/.csv
+
+Guarantees:
+
+- One bad feature never stops a batch: every failure (autoquad errors, unexpected exceptions,
+  a worker process dying in native code) becomes that feature's ``failed`` result.
+- Outputs are written atomically (a temporary file in the output folder, then ``os.replace``).
+  After each output, a done-marker ``OUT/.autoquad/<name>.json`` records the digest of the
+  feature and its options; a rerun skips features whose marker matches and whose output exists
+  with the recorded size, and redoes every other feature. The marker of a feature is removed
+  before it is redone, so a run killed at any moment and started again ends with the outputs of
+  an uninterrupted run.
+- Results depend only on the feature and its options, never on ``jobs`` or scheduling.
+
+Worker crashes: tasks go out in small chunks, at most ``2 * jobs`` at a time. When a worker dies
+(``BrokenProcessPool``), the chunks that were in flight are rerun one feature at a time through a
+single worker; the feature in flight at a crash gets one more try alone in a fresh process and is
+then marked failed with a :class:`WorkerCrashError`. Every other feature still gets its result.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import multiprocessing
+import os
+import time
+import zipfile
+from collections import deque
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .api import coarse_mesh, mesh
+from .batch_sources import Feature, output_names, read_features, to_geometry
+from .check import corner_cross
+from .elements import element
+from .errors import AutoquadError, FormatError, OptionError
+from .mesh import Mesh
+from .refine import division_counts
+
+__all__ = [
+    "BatchSummary",
+    "ElementLimitError",
+    "Result",
+    "WorkerCrashError",
+    "estimate_size",
+    "mesh_many",
+    "min_scaled_jacobian",
+    "run_batch",
+]
+
+DEFAULT_MAX_ELEMENTS = 1_000_000
+MESH_OPTIONS = ("kind", "divisions", "front", "min_angle", "max_area")
+PROPERTY_OPTIONS = ("kind", "divisions", "min_angle", "max_area")
+FORMATS = ("npz",)
+MARKERS = ".autoquad"
+SUMMARY_FIELDS = (
+    "index", "id", "source", "output", "status", "error_type", "error",
+    "n_elements", "n_nodes", "min_scaled_jacobian", "seconds",
+)
+
+
+class WorkerCrashError(AutoquadError):
+    """The worker process died (e.g. a crash in native code) while meshing this feature."""
+
+
+class ElementLimitError(OptionError):
+    """The estimated mesh is larger than the element limit (``max_elements``)."""
+
+
+# ---------------------------------------------------------------------------------------------
+# one feature
+
+
+def estimate_size(coarse: Mesh, divisions, kind: str) -> tuple[int, int]:
+    """(elements, nodes) of ``coarse`` (a conforming quad4 mesh) divided by ``divisions`` as ``kind``.
+
+    Elements F = sum of m * n over the coarse quads. Corner vertices V and edges E of the divided
+    mesh follow from the per-edge counts (m on local edges 0 and 2, n on 1 and 3); the nodes of
+    ``kind`` (order p, k nodes) are V + (p - 1) E + (k - 4p) F, e.g. V + E + F for quad9.
+    """
+    m, n = division_counts(divisions, coarse.n_cells)
+    table = coarse.edge_table
+    per_edge = np.zeros(len(table.edges), dtype=np.int64)
+    per_edge[table.cell_edges[:, [0, 2]]] = m[:, None]
+    per_edge[table.cell_edges[:, [1, 3]]] = n[:, None]
+    n_vertices = len(np.unique(coarse.corners))
+    faces = int((m * n).sum())
+    vertices = n_vertices + int((per_edge - 1).sum()) + int(((m - 1) * (n - 1)).sum())
+    edges = int(per_edge.sum()) + int(((m - 1) * n + (n - 1) * m).sum())
+    spec = element(kind)
+    return faces, vertices + (spec.order - 1) * edges + (spec.n_nodes - 4 * spec.order) * faces
+
+
+def min_scaled_jacobian(mesh: Mesh) -> float:
+    """Smallest corner scaled Jacobian (Verdict, signed against +z) over all elements of ``mesh``.
+
+    Stand-in until autoquad.quality lands: (L_{k-1} x L_k) / (|L_{k-1}| |L_k|) at every corner.
+    """
+    if mesh.n_cells == 0:
+        return float("nan")
+    p = mesh.points[mesh.corners]  # (M, 4, 2)
+    edge = np.linalg.norm(np.roll(p, -1, axis=1) - p, axis=2)  # |L_k|, L_k from corner k to k+1
+    return float(np.min(corner_cross(mesh.points, mesh.corners) / (edge * np.roll(edge, 1, axis=1))))
+
+
+def _mesh_feature(geometry, options: dict, max_elements: int) -> Mesh:
+    """autoquad.mesh(geometry, **options) after refusing an estimate above ``max_elements``."""
+    coarse = coarse_mesh(
+        geometry, front=options.get("front", "split"), min_angle=options.get("min_angle", 30.0),
+        max_area=options.get("max_area"),
+    )
+    kind, divisions = options.get("kind", "quad4"), options.get("divisions", 1)
+    elements, nodes = estimate_size(coarse, divisions, kind)
+    if elements > max_elements:
+        raise ElementLimitError(
+            f"max_elements: expected at most {max_elements:,} elements, got an estimate of {elements:,} "
+            f"elements and {nodes:,} nodes ({coarse.n_cells:,} coarse quads, divisions {divisions!r}, "
+            f"{kind}); raise max_elements or use fewer divisions"
+        )
+    return mesh(geometry, **options)
+
+
+def _options_from(properties: dict, base: dict, where: str) -> dict:
+    """``base`` overridden by the recognised options among a feature's ``properties``."""
+    options = dict(base)
+    for name in PROPERTY_OPTIONS:
+        value = properties.get(name)
+        if value is None:
+            continue
+        if name == "kind" and not isinstance(value, str):
+            raise OptionError(f"{where}: property kind: expected a string such as 'quad9', got {value!r}")
+        if name == "divisions":
+            if isinstance(value, list) and len(value) == 2 and all(isinstance(v, int) for v in value):
+                value = tuple(value)
+            elif not isinstance(value, int) or isinstance(value, bool):
+                raise OptionError(f"{where}: property divisions: expected an integer or [m, n], got {value!r}")
+        if name in ("min_angle", "max_area") and not (isinstance(value, (int, float)) and not isinstance(value, bool)):
+            raise OptionError(f"{where}: property {name}: expected a number, got {value!r}")
+        options[name] = value
+    return options
+
+
+# ---------------------------------------------------------------------------------------------
+# results and tasks
+
+
+@dataclass
+class Result:
+    """The outcome of one feature.
+
+    status               "ok", "failed" or "skipped" (output already complete from an earlier run)
+    mesh                 the Mesh (mesh_many only; None in run_batch, where it went to ``output``)
+    error                the exception of a failed feature
+    seconds              meshing time (including the estimate and the checks)
+    """
+
+    index: int
+    id: str | None
+    status: str
+    source: str = ""
+    mesh: Mesh | None = None
+    error: Exception | None = None
+    n_elements: int | None = None
+    n_nodes: int | None = None
+    min_scaled_jacobian: float | None = None
+    seconds: float = 0.0
+    output: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.status in ("ok", "skipped")
+
+    def row(self) -> dict:
+        """A summary row (plain values) of this result."""
+        return {
+            "index": self.index, "id": self.id, "source": self.source, "output": self.output,
+            "status": self.status,
+            "error_type": type(self.error).__name__ if self.error is not None else None,
+            "error": str(self.error) if self.error is not None else None,
+            "n_elements": self.n_elements, "n_nodes": self.n_nodes,
+            "min_scaled_jacobian": self.min_scaled_jacobian, "seconds": round(self.seconds, 6),
+        }
+
+
+@dataclass(frozen=True)
+class _Task:
+    feature: Feature
+    options: dict
+    max_elements: int
+    path: str | None = None  # output file (run_batch); None keeps the mesh in the result (mesh_many)
+
+
+def _portable(exc: BaseException) -> Exception:
+    """``exc`` if it survives pickling (to come back from a worker), else an AutoquadError copy."""
+    import pickle
+
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:
+        return AutoquadError(f"{type(exc).__name__}: {exc}")
+
+
+def _run_task(task: _Task) -> Result:
+    feat = task.feature
+    result = Result(feat.index, feat.id, "failed", feat.source)
+    if feat.error is not None:
+        result.error = feat.error
+        return result
+    start = time.perf_counter()
+    try:
+        geometry = to_geometry(feat.geometry, feat.source or f"feature {feat.index}")
+        made = _mesh_feature(geometry, task.options, task.max_elements)
+        result.seconds = time.perf_counter() - start
+        if task.path is not None:
+            _write_atomic(made, Path(task.path))
+            result.output = Path(task.path).name
+        else:
+            result.mesh = made
+        result.status = "ok"
+        result.n_elements, result.n_nodes = made.n_cells, made.n_points
+        result.min_scaled_jacobian = min_scaled_jacobian(made)
+    except Exception as exc:  # one bad feature never stops the batch
+        result.seconds = time.perf_counter() - start
+        result.error = _portable(exc)
+    return result
+
+
+def _run_chunk(tasks: list[_Task]) -> list[Result]:
+    return [_run_task(t) for t in tasks]
+
+
+# ---------------------------------------------------------------------------------------------
+# writing
+
+
+def _write_npz(made: Mesh, path: Path) -> None:
+    """Stand-in for autoquad.io.write: points, cells and kind, as a byte-reproducible .npz."""
+    arrays = {"points": made.points, "cells": made.cells, "kind": np.array(made.kind)}
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_STORED) as archive:
+        for name, array in arrays.items():
+            buffer = io.BytesIO()
+            np.lib.format.write_array(buffer, np.asarray(array), allow_pickle=False)
+            archive.writestr(zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0)), buffer.getvalue())
+
+
+def _write_atomic(made: Mesh, path: Path) -> None:
+    """Write ``made`` to ``path`` through a temporary file in the same folder and os.replace."""
+    tmp = path.with_name(f".{path.stem}.tmp-{os.getpid()}{path.suffix}")
+    try:
+        _write_npz(made, tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _write_text_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+# ---------------------------------------------------------------------------------------------
+# executors: each calls emit(result) once per task, in any order
+
+
+def _chunks(tasks: list[_Task], size: int) -> list[list[_Task]]:
+    return [tasks[k : k + size] for k in range(0, len(tasks), size)]
+
+
+def _chunk_size(n_tasks: int, jobs: int) -> int:
+    """Small enough that a crash costs little and work spreads evenly; 1 to 8 tasks per chunk."""
+    return int(np.clip(n_tasks // (16 * max(jobs, 1)), 1, 8))
+
+
+def _context():
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload(["autoquad.batch"])
+        return ctx
+    return multiprocessing.get_context("spawn")
+
+
+def _pool_pass(queue: deque, workers: int, window: int, emit) -> list[list[_Task]]:
+    """Run chunks from ``queue`` until it is empty or a worker dies; returns the chunks in flight then."""
+    with ProcessPoolExecutor(workers, mp_context=_context()) as pool:
+        inflight: dict = {}
+        while queue or inflight:
+            while queue and len(inflight) < window:
+                chunk = queue.popleft()
+                inflight[pool.submit(_run_chunk, chunk)] = chunk
+            done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+            broken = False
+            for future in done:
+                if isinstance(future.exception(), BrokenProcessPool):
+                    broken = True
+                    continue
+                del inflight[future]
+                for r in future.result():
+                    emit(r)
+            if broken:
+                return list(inflight.values())
+    return []
+
+
+def _crashed(task: _Task) -> Result:
+    feat = task.feature
+    error = WorkerCrashError(
+        f"{feat.source or f'feature {feat.index}'}: the worker process died while meshing this feature "
+        "(a crash in native code or the system killing it, e.g. out of memory)"
+    )
+    return Result(feat.index, feat.id, "failed", feat.source, error=error)
+
+
+def _run_processes(tasks: list[_Task], jobs: int, emit) -> None:
+    """Chunks on ``jobs`` processes; after a crash, the chunks in flight go one task at a time
+    through a single worker, and the task in flight at a crash gets one more try, alone in a
+    fresh process, before it is marked failed."""
+    queue = deque(_chunks(tasks, _chunk_size(len(tasks), jobs)))
+    while queue:
+        suspects = deque([task] for chunk in _pool_pass(queue, jobs, 2 * jobs, emit) for task in chunk)
+        while suspects:
+            for culprit in _pool_pass(suspects, 1, 1, emit):
+                if _pool_pass(deque([culprit]), 1, 1, emit):
+                    emit(_crashed(culprit[0]))
+
+
+def _run_dask(tasks: list[_Task], address, jobs: int, emit) -> None:
+    """Run on a Dask cluster (``address`` or a distributed.Client); a failed chunk is split up."""
+    from distributed import Client, as_completed
+
+    client = address if isinstance(address, Client) else Client(address)
+    try:
+        chunks = _chunks(tasks, _chunk_size(len(tasks), max(jobs, len(client.nthreads()))))
+        futures = {client.submit(_run_chunk, c, pure=False): c for c in chunks}
+        pending = as_completed(list(futures))
+        for future in pending:
+            chunk = futures.pop(future)
+            try:
+                results = future.result()
+            except Exception:  # a worker died (KilledWorker) or the task could not run
+                if len(chunk) == 1:
+                    emit(_crashed(chunk[0]))
+                    continue
+                for task in chunk:
+                    retry = client.submit(_run_chunk, [task], pure=False)
+                    futures[retry] = [task]
+                    pending.add(retry)
+                continue
+            for r in results:
+                emit(r)
+    finally:
+        if client is not address:
+            client.close()
+
+
+def _execute(tasks: list[_Task], jobs: int, dask, emit) -> None:
+    if dask is not None:
+        _run_dask(tasks, dask, jobs, emit)
+    elif jobs == 0:
+        for task in tasks:
+            emit(_run_task(task))
+    else:
+        _run_processes(tasks, jobs, emit)
+
+
+def _check_jobs(jobs) -> int:
+    if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 0:
+        raise OptionError(f"jobs: expected an integer >= 0 (0 = in this process), got {jobs!r}")
+    return jobs
+
+
+def _mesh_options(options: dict) -> dict:
+    unknown = sorted(set(options) - set(MESH_OPTIONS))
+    if unknown:
+        raise OptionError(f"options: expected some of {', '.join(MESH_OPTIONS)}, got {', '.join(unknown)}")
+    return {k: v for k, v in options.items() if v is not None}
+
+
+# ---------------------------------------------------------------------------------------------
+# public API
+
+
+def mesh_many(
+    geometries,
+    *,
+    jobs: int = 1,
+    max_elements: int = DEFAULT_MAX_ELEMENTS,
+    dask=None,
+    progress: Callable[[int, int, Result], None] | None = None,
+    **options,
+) -> list[Result]:
+    """Mesh every geometry; one :class:`Result` per geometry, in input order, never raising for one.
+
+    geometries    anything autoquad.mesh takes (shapely, WKT, GeoJSON geometry mappings, (n, 2)
+                  arrays), or batch_sources.Feature objects
+    jobs          worker processes (0 = in this process, unprotected against native crashes)
+    max_elements  refuse a geometry whose estimated mesh has more elements (ElementLimitError)
+    dask          a Dask scheduler address or distributed.Client to run on instead of processes
+    progress      called as progress(done, total, result) after each result
+    options       kind, divisions, front, min_angle, max_area (as for autoquad.mesh)
+    """
+    jobs = _check_jobs(jobs)
+    options = _mesh_options(options)
+    feats = [g if isinstance(g, Feature) else Feature(k, None, f"geometry {k}", g) for k, g in enumerate(geometries)]
+    tasks = [_Task(f, options, max_elements) for f in feats]
+    results: dict[int, Result] = {}
+
+    def emit(r: Result) -> None:
+        results[r.index] = r
+        if progress is not None:
+            progress(len(results), len(tasks), r)
+
+    _execute(tasks, jobs, dask, emit)
+    return [results[f.index] for f in feats]
+
+
+@dataclass
+class BatchSummary:
+    """Rows (one per input feature, by index) of a run_batch call, and where they were written."""
+
+    results: list[Result]
+    out: Path
+    options: dict = field(default_factory=dict)
+
+    def counts(self) -> dict[str, int]:
+        keys = ("ok", "skipped", "failed")
+        return {k: sum(r.status == k for r in self.results) for k in keys}
+
+    @property
+    def exit_code(self) -> int:
+        """0 when every feature is ok or skipped, 1 when any failed."""
+        return 0 if all(r.ok for r in self.results) else 1
+
+    def as_dict(self) -> dict:
+        from . import __version__
+
+        return {
+            "autoquad": __version__, "out": str(self.out), "options": self.options,
+            "counts": self.counts(), "features": [r.row() for r in self.results],
+        }
+
+
+def _digest(feat: Feature, options: dict, fmt: str) -> str:
+    from . import __version__
+
+    key = json.dumps({"geometry": feat.digest(), "options": options, "format": fmt, "autoquad": __version__},
+                     sort_keys=True, default=str)
+    return hashlib.sha256(key.encode()).hexdigest()
+
+
+def _load_marker(path: Path, key: str, output: Path) -> dict | None:
+    """The done-marker at ``path`` if it matches ``key`` and ``output`` exists with its size."""
+    try:
+        marker = json.loads(path.read_text(encoding="utf-8"))
+        complete = marker["key"] == key and output.stat().st_size == marker["bytes"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return marker if complete else None
+
+
+def _clean_temporaries(out: Path) -> None:
+    """Remove temporary files left by a run that was killed while writing."""
+    for folder in (out, out / MARKERS):
+        for tmp in folder.glob(".*.tmp-*"):
+            tmp.unlink(missing_ok=True)
+
+
+def run_batch(
+    inputs,
+    out,
+    *,
+    format: str = "npz",
+    force: bool = False,
+    jobs: int = 1,
+    properties: bool = False,
+    max_elements: int = DEFAULT_MAX_ELEMENTS,
+    dask=None,
+    progress: Callable[[int, int, Result], None] | None = None,
+    **options,
+) -> BatchSummary:
+    """Mesh every feature of ``inputs`` into ``out`` (one file each) plus summary.json / summary.csv.
+
+    inputs      paths: GeoJSON files, folders of .geojson / .wkt files, vector files (pyogrio)
+    format      output format of each mesh (npz)
+    force       redo every feature, even those complete from an earlier run
+    properties  take kind, divisions, min_angle, max_area from each feature's properties
+    jobs, max_elements, dask, progress, options: as for :func:`mesh_many`
+    """
+    if format not in FORMATS:
+        raise FormatError(f"format: expected one of {', '.join(FORMATS)}, got {format!r}")
+    jobs = _check_jobs(jobs)
+    base = _mesh_options(options)
+    out = Path(out)
+    feats = read_features(inputs)
+    names = output_names(feats)
+    (out / MARKERS).mkdir(parents=True, exist_ok=True)
+    _clean_temporaries(out)
+
+    results: dict[int, Result] = {}
+    todo: list[_Task] = []
+    keys: dict[int, str] = {}
+    for feat, name in zip(feats, names):
+        try:
+            opts = _options_from(feat.properties, base, feat.source) if properties else base
+        except OptionError as exc:
+            results[feat.index] = Result(feat.index, feat.id, "failed", feat.source, error=exc)
+            continue
+        path, marker_path = out / f"{name}.{format}", out / MARKERS / f"{name}.json"
+        keys[feat.index] = key = _digest(feat, opts, format)
+        marker = None if force else _load_marker(marker_path, key, path)
+        if marker is not None:
+            results[feat.index] = Result(
+                feat.index, feat.id, "skipped", feat.source, n_elements=marker["n_elements"],
+                n_nodes=marker["n_nodes"], min_scaled_jacobian=marker["min_scaled_jacobian"],
+                seconds=marker["seconds"], output=path.name,
+            )
+            continue
+        marker_path.unlink(missing_ok=True)
+        todo.append(_Task(feat, opts, max_elements, str(path)))
+
+    done_before = len(results)
+
+    def emit(r: Result) -> None:
+        if r.status == "ok":
+            marker = {
+                "key": keys[r.index], "output": r.output, "bytes": (out / r.output).stat().st_size,
+                "n_elements": r.n_elements, "n_nodes": r.n_nodes,
+                "min_scaled_jacobian": r.min_scaled_jacobian, "seconds": r.seconds,
+            }
+            _write_text_atomic(out / MARKERS / f"{Path(r.output).stem}.json", json.dumps(marker))
+        results[r.index] = r
+        if progress is not None:
+            progress(len(results) - done_before, len(todo), r)
+
+    _execute(todo, jobs, dask, emit)
+    summary = BatchSummary(
+        [results[f.index] for f in feats], out,
+        {**base, "format": format, "properties": properties, "max_elements": max_elements},
+    )
+    _write_summary(summary)
+    return summary
+
+
+def _write_summary(summary: BatchSummary) -> None:
+    data = summary.as_dict()
+    _write_text_atomic(summary.out / "summary.json", json.dumps(data, indent=1, default=str))
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=SUMMARY_FIELDS, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(data["features"])
+    _write_text_atomic(summary.out / "summary.csv", text.getvalue())

@@ -1,0 +1,396 @@
+"""Batch meshing: every feature accounted for, atomic resumable outputs, jobs/Dask independence."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import mapping, shape
+
+import autoquad
+from autoquad import batch
+from autoquad.batch import ElementLimitError, WorkerCrashError, estimate_size, mesh_many, min_scaled_jacobian, run_batch
+from autoquad.batch_sources import Feature, output_names, read_features
+from autoquad.cli import main
+from autoquad.mesh import Mesh
+from conftest import DOMAINS, star
+
+ROOT = Path(__file__).resolve().parents[1]
+PARCELS = ROOT / "data" / "parcels.geojson"
+
+
+def load_parcels():
+    return json.loads(PARCELS.read_text())["features"]
+
+
+def write_collection(path, features):
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
+    return path
+
+
+def feature(fid, geom, **props):
+    return {"type": "Feature", "id": fid, "properties": props, "geometry": mapping(geom)}
+
+
+def made_up(n):
+    """n small distinct polygons: stars, rotated rectangles with holes."""
+    out = []
+    for k in range(n):
+        if k % 2:
+            geom = shapely.affinity.translate(star(5 + k % 7, 0.4 + 0.01 * (k % 10)), k, 0)
+        else:
+            outer = shapely.affinity.rotate(shapely.box(0, 0, 3 + k % 5, 2), 7 * k)
+            geom = outer.difference(outer.centroid.buffer(0.5, 4))
+        out.append(feature(f"p{k}", geom))
+    return out
+
+
+def repeats_no_vertex(geometry) -> bool:
+    """True when no part of a (Multi)Polygon lists the same vertex twice (rings not closed).
+
+    Shewchuk's Triangle, as the core calls it, reads freed memory on repeated vertices (a hole
+    touching its shell, ...): it may crash or not depending on the process's history, so tests
+    that compare two runs use features without repeated vertices (see the batch report).
+    """
+    try:
+        geom = shape(geometry)
+    except (ValueError, AttributeError, shapely.errors.ShapelyError):
+        return True  # refused while reading, before Triangle
+    if geom.geom_type not in ("Polygon", "MultiPolygon"):
+        return True
+    for part in getattr(geom, "geoms", [geom]):
+        coords = np.concatenate([np.asarray(r.coords)[:-1] for r in [part.exterior, *part.interiors]])
+        if len(np.unique(coords, axis=0)) != len(coords):
+            return False
+    return True
+
+
+def comparable_parcels(max_vertices=300):
+    """Parcels without repeated vertices and with at most ``max_vertices`` (quick to mesh finely)."""
+    return [
+        f for f in load_parcels()
+        if repeats_no_vertex(f["geometry"]) and len(json.dumps(f["geometry"]).split(",")) <= 2 * max_vertices
+    ]
+
+
+def read_back(path):
+    data = np.load(path)
+    return Mesh(data["points"], data["cells"], str(data["kind"]))
+
+
+def outputs(folder):
+    """{file name: {array name: array}} of every mesh file in ``folder``."""
+    return {p.name: dict(np.load(p)) for p in sorted(Path(folder).glob("*.npz"))}
+
+
+def assert_same_outputs(a, b):
+    out_a, out_b = outputs(a), outputs(b)
+    assert sorted(out_a) == sorted(out_b)
+    for name in out_a:
+        assert out_a[name].keys() == out_b[name].keys()
+        for key in out_a[name]:
+            np.testing.assert_array_equal(out_a[name][key], out_b[name][key], err_msg=f"{name}:{key}")
+
+
+def comparable_rows(folder):
+    """Summary rows without the run-dependent columns (status ok/skipped, time)."""
+    rows = json.loads((Path(folder) / "summary.json").read_text())["features"]
+    return [
+        {k: v for k, v in r.items() if k not in ("seconds", "status", "source")} | {"done": r["status"] != "failed"}
+        for r in rows
+    ]
+
+
+# --- estimate and quality --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", list(autoquad.KINDS))
+@pytest.mark.parametrize("divisions", [1, 3])
+def test_estimate_equals_the_mesh_built(kind, divisions):
+    for name in ("l-shape-hole", "ninegon", "star40"):
+        coarse = autoquad.coarse_mesh(DOMAINS[name])
+        made = autoquad.mesh(DOMAINS[name], kind=kind, divisions=divisions)
+        assert estimate_size(coarse, divisions, kind) == (made.n_cells, made.n_points)
+
+
+def test_estimate_matches_the_paper_node_counts():
+    # elements.md: a quadrilateral divided 4 x 4 has 65 nodes as quad8, 161 as quad17, 289 as quad25
+    square = autoquad.manual([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2, 3]])
+    assert [estimate_size(square, 4, k)[1] for k in ("quad8", "quad17", "quad25")] == [65, 161, 289]
+    # divided 8 x 9 (72 quads): 90, 251 and 323 nodes as quad4, quad8 and quad9
+    assert [estimate_size(square, (8, 9), k) for k in ("quad4", "quad8", "quad9")] == [(72, 90), (72, 251), (72, 323)]
+
+
+@pytest.mark.parametrize(
+    "corners, expected",
+    [
+        ([(0, 0), (1, 0), (1, 1), (0, 1)], 1.0),
+        ([(0, 0), (1, 0), (1.5, 0.866025), (0.5, 0.866025)], 0.866025),  # quality.md rhombus
+        ([(0, 0), (2, 0), (1.5, 1), (0.5, 1)], 0.894427),  # quality.md trapezoid
+        ([(0, 0), (2, 0), (0.5, 0.5), (0, 2)], -0.8),  # quality.md dart
+    ],
+)
+def test_min_scaled_jacobian_known_values(corners, expected):
+    assert min_scaled_jacobian(Mesh(np.array(corners, float), [[0, 1, 2, 3]])) == pytest.approx(expected, abs=1e-6)
+
+
+def test_memory_guard_refuses_above_the_limit_and_names_both():
+    geom = DOMAINS["l-shape-hole"]
+    exact = autoquad.mesh(geom, kind="quad9", divisions=5).n_cells
+    at = mesh_many([geom, geom], jobs=0, kind="quad9", divisions=5, max_elements=exact)
+    assert [r.status for r in at] == ["ok", "ok"]
+    (over,) = mesh_many([geom], jobs=0, kind="quad9", divisions=5, max_elements=exact - 1)
+    assert over.status == "failed" and isinstance(over.error, ElementLimitError)
+    assert f"{exact:,} elements" in str(over.error) and f"at most {exact - 1:,}" in str(over.error)
+
+
+# --- mesh_many -------------------------------------------------------------------------------
+
+
+class Crash:
+    """A 'geometry' that kills the worker process when autoquad reads its coordinates."""
+
+    def __array__(self, *args, **kwargs):
+        os._exit(9)
+
+
+def test_mesh_many_results_per_item_in_order():
+    items = [DOMAINS["ninegon"], "POLYGON ((0 0, 1 1, 1 0, 0 1, 0 0))", None, DOMAINS["star40"], shapely.Point(0, 0)]
+    results = mesh_many(items, jobs=0, kind="quad8", divisions=2)
+    assert [r.index for r in results] == list(range(5))
+    assert [r.status for r in results] == ["ok", "failed", "failed", "ok", "failed"]
+    for r in results:
+        assert (r.mesh is not None) == (r.status == "ok") and (r.error is None) == (r.status == "ok")
+        assert r.error is None or isinstance(r.error, autoquad.AutoquadError)
+    assert results[0].mesh.kind == "quad8" and results[0].n_elements == results[0].mesh.n_cells
+    assert 0 < results[0].min_scaled_jacobian <= 1
+
+
+def test_mesh_many_same_meshes_in_process_and_in_workers():
+    items = [DOMAINS[k] for k in sorted(DOMAINS)]
+    here = mesh_many(items, jobs=0, kind="quad9", divisions=2)
+    there = mesh_many(items, jobs=2, kind="quad9", divisions=2)
+    for a, b in zip(here, there):
+        np.testing.assert_array_equal(a.mesh.points, b.mesh.points)
+        np.testing.assert_array_equal(a.mesh.cells, b.mesh.cells)
+
+
+def test_a_crashing_worker_fails_only_its_feature():
+    items = [DOMAINS["ninegon"], Crash(), DOMAINS["hexagon"], DOMAINS["triangle"], Crash(), DOMAINS["star40"]]
+    results = mesh_many(items, jobs=2)
+    assert [r.status for r in results] == ["ok", "failed", "ok", "ok", "failed", "ok"]
+    assert isinstance(results[1].error, WorkerCrashError) and isinstance(results[4].error, WorkerCrashError)
+    assert "died" in str(results[1].error)
+
+
+def test_progress_is_reported_once_per_item():
+    seen = []
+    mesh_many([DOMAINS["ninegon"], None, DOMAINS["hexagon"]], jobs=0, progress=lambda d, t, r: seen.append((d, t, r.index)))
+    assert [(d, t) for d, t, _ in seen] == [(1, 3), (2, 3), (3, 3)] and sorted(i for *_, i in seen) == [0, 1, 2]
+
+
+def test_bad_options_are_refused_up_front():
+    with pytest.raises(autoquad.errors.OptionError, match="jobs"):
+        mesh_many([DOMAINS["ninegon"]], jobs=-1)
+    with pytest.raises(autoquad.errors.OptionError, match="colour"):
+        mesh_many([DOMAINS["ninegon"]], colour="red")
+
+
+# --- reading inputs --------------------------------------------------------------------------
+
+
+def test_folder_of_geojson_and_wkt_with_a_broken_file(tmp_path):
+    (tmp_path / "a.wkt").write_text("POLYGON ((0 0, 3 0, 3 2, 0 2, 0 0))")
+    write_collection(tmp_path / "b.geojson", made_up(3))
+    (tmp_path / "c.geojson").write_text('{"type": "FeatureCollection", "features": [')
+    (tmp_path / "notes.txt").write_text("ignored")
+    feats = read_features([tmp_path])
+    assert [f.index for f in feats] == [0, 1, 2, 3, 4]
+    assert [f.id for f in feats] == ["a", "p0", "p1", "p2", "c"]
+    assert isinstance(feats[4].error, autoquad.errors.ParseError) and "line 1" in str(feats[4].error)
+
+
+def test_missing_input_is_an_input_error(tmp_path):
+    with pytest.raises(autoquad.errors.InputError, match="does not exist"):
+        read_features([tmp_path / "nope.geojson"])
+
+
+def test_vector_file_through_pyogrio(tmp_path):
+    pyogrio = pytest.importorskip("pyogrio")
+    polys = [shapely.box(0, 0, 1, 1), DOMAINS["l-shape-hole"]]
+    path = tmp_path / "parts.gpkg"
+    pyogrio.raw.write(
+        str(path), geometry=np.array(shapely.to_wkb(polys), dtype=object), field_data=[np.array(["sq", "ell"])],
+        fields=["id"], geometry_type="Polygon", crs="EPSG:3857", driver="GPKG",
+    )
+    summary = run_batch([path], tmp_path / "out", jobs=0, kind="quad9")
+    assert [r.id for r in summary.results] == ["sq", "ell"] and summary.exit_code == 0
+    assert read_back(tmp_path / "out" / "ell.npz").n_cells == summary.results[1].n_elements
+
+
+def test_output_names_are_safe_and_unique():
+    ids = ["a/b", "a_b", "A_B", None, "..", "x" * 200, None]
+    names = output_names([Feature(k, i, "", None) for k, i in enumerate(ids)])
+    assert len({n.lower() for n in names}) == len(names)
+    assert all(n and "/" not in n and not n.startswith(".") and len(n) <= 90 for n in names)
+    assert names[0] == "a_b" and names[3] == "feature-00003"
+
+
+# --- run_batch on the real-world collection -----------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def parcels_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("parcels")
+    return run_batch([PARCELS], out, jobs=2), out
+
+
+def test_parcels_every_feature_ends_ok_or_with_a_clear_error(parcels_run):
+    summary, out = parcels_run
+    feats = load_parcels()
+    rows = json.loads((out / "summary.json").read_text())["features"]
+    with open(out / "summary.csv", newline="") as f:
+        csv_rows = list(csv.DictReader(f))
+    assert len(rows) == len(csv_rows) == len(feats) >= 300
+    assert [r["id"] for r in rows] == [f["properties"]["id"] for f in feats]
+    known = {name for name in dir(autoquad.errors)} | {"WorkerCrashError", "ElementLimitError"}
+    for row in rows:
+        assert row["status"] in ("ok", "failed")
+        if row["status"] == "failed":
+            assert row["error_type"] in known and row["error"], row
+            err = getattr(autoquad.errors, row["error_type"], None) or getattr(batch, row["error_type"])
+            assert issubclass(err, autoquad.AutoquadError)
+    counts = summary.counts()
+    assert counts["ok"] >= 250 and counts["failed"] >= 50  # real polygons mesh, invalid ones are refused
+
+
+def test_parcels_outputs_pass_the_checks_when_read_back(parcels_run):
+    summary, out = parcels_run
+    geometry = {f["properties"]["id"]: f["geometry"] for f in load_parcels()}
+    ok = [r for r in summary.results if r.status == "ok"]
+    assert len(list(out.glob("*.npz"))) == len(ok)
+    for r in ok:
+        m = read_back(out / r.output)
+        assert (m.n_cells, m.n_points) == (r.n_elements, r.n_nodes)
+        autoquad.check(m, shape(geometry[r.id]))
+
+
+def test_rerun_skips_complete_outputs_and_redoes_changed_ones(tmp_path):
+    feats = made_up(6)
+    src = write_collection(tmp_path / "in.geojson", feats)
+    first = run_batch([src], tmp_path / "out", jobs=0, kind="quad9")
+    stamp = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "out").glob("*.npz")}
+    again = run_batch([src], tmp_path / "out", jobs=0, kind="quad9")
+    assert [r.status for r in again.results] == ["skipped"] * 6
+    assert [r.n_nodes for r in again.results] == [r.n_nodes for r in first.results]
+    assert stamp == {p.name: p.stat().st_mtime_ns for p in (tmp_path / "out").glob("*.npz")}
+    feats[2]["geometry"] = mapping(shapely.box(0, 0, 1, 5))
+    write_collection(src, feats)
+    changed = run_batch([src], tmp_path / "out", jobs=0, kind="quad9")
+    assert [r.status for r in changed.results] == ["skipped", "skipped", "ok", "skipped", "skipped", "skipped"]
+    other_kind = run_batch([src], tmp_path / "out", jobs=0, kind="quad4")
+    assert [r.status for r in other_kind.results] == ["ok"] * 6
+    (tmp_path / "out" / "p1.npz").write_bytes(b"truncated")
+    forced = run_batch([src], tmp_path / "out", jobs=0, kind="quad4")
+    assert [r.status for r in forced.results].count("ok") == 1
+    assert run_batch([src], tmp_path / "out", jobs=0, kind="quad4", force=True).counts()["ok"] == 6
+
+
+def test_results_do_not_depend_on_jobs(tmp_path):
+    feats = comparable_parcels()[::3][:80]
+    src = write_collection(tmp_path / "in.geojson", feats)
+    one = run_batch([src], tmp_path / "one", jobs=1, kind="quad9", divisions=2)
+    two = run_batch([src], tmp_path / "two", jobs=2, kind="quad9", divisions=2)
+    assert 0 < one.counts()["ok"] < len(feats)
+    assert comparable_rows(tmp_path / "one") == comparable_rows(tmp_path / "two")
+    assert_same_outputs(tmp_path / "one", tmp_path / "two")
+
+
+def test_properties_set_options_per_feature(tmp_path):
+    feats = [
+        feature("a", shapely.box(0, 0, 2, 1), kind="quad16", divisions=2),
+        feature("b", shapely.box(0, 0, 2, 1)),
+        feature("c", shapely.box(0, 0, 2, 1), divisions="many"),
+    ]
+    src = write_collection(tmp_path / "in.geojson", feats)
+    summary = run_batch([src], tmp_path / "out", jobs=0, properties=True, kind="quad9")
+    a, b, c = summary.results
+    assert read_back(tmp_path / "out" / "a.npz").kind == "quad16" and read_back(tmp_path / "out" / "b.npz").kind == "quad9"
+    assert a.n_elements == 4 * b.n_elements
+    assert c.status == "failed" and isinstance(c.error, autoquad.errors.OptionError) and "divisions" in str(c.error)
+    plain = run_batch([src], tmp_path / "plain", jobs=0, kind="quad9")
+    assert [r.status for r in plain.results] == ["ok"] * 3
+
+
+# --- command line ----------------------------------------------------------------------------
+
+
+def test_cli_batch_exit_codes_and_json(tmp_path, capsys):
+    good = write_collection(tmp_path / "good.geojson", made_up(4))
+    assert main(["batch", str(good), "--out", str(tmp_path / "g"), "--kind", "quad8", "--jobs", "0"]) == 0
+    assert "4 features: 4 ok, 0 skipped, 0 failed" in capsys.readouterr().out
+    bad = write_collection(tmp_path / "bad.geojson", made_up(2) + [feature("bow", shapely.Polygon([(0, 0), (1, 1), (1, 0), (0, 1)]))])
+    assert main(["batch", str(bad), "--out", str(tmp_path / "b"), "--json", "--jobs", "0"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert data["counts"] == {"ok": 2, "skipped": 0, "failed": 1}
+    assert data["features"][2]["error_type"] and "bow" == data["features"][2]["id"]
+    assert main(["batch", str(good), "--out", str(tmp_path / "g"), "--quiet", "--jobs", "0"]) == 0
+    assert capsys.readouterr().out == ""
+    assert main(["batch", str(tmp_path / "missing.geojson"), "--out", str(tmp_path / "m")]) == 2
+
+
+def test_cli_max_elements(tmp_path, capsys):
+    src = write_collection(tmp_path / "in.geojson", made_up(2))
+    args = ["batch", str(src), "--out", str(tmp_path / "o"), "--divisions", "6", "--max-elements", "100", "--json", "--jobs", "0"]
+    assert main(args) == 1
+    rows = json.loads(capsys.readouterr().out)["features"]
+    assert {r["error_type"] for r in rows} == {"ElementLimitError"}
+    assert all("max_elements" in r["error"] for r in rows)
+
+
+def test_kill_and_rerun_gives_the_uninterrupted_outputs(tmp_path):
+    src = write_collection(tmp_path / "in.geojson", made_up(200))
+    args = ["batch", str(src), "--kind", "quad9", "--divisions", "3", "--quiet"]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "autoquad.cli", *args, "--out", str(tmp_path / "killed"), "--jobs", "2"],
+        env=env, start_new_session=True,
+    )
+    markers = tmp_path / "killed" / ".autoquad"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        if markers.is_dir() and len(list(markers.glob("*.json"))) >= 40:
+            break
+        time.sleep(0.02)
+    assert proc.poll() is None, "the batch finished before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done_before = len(list(markers.glob("*.json")))
+    assert 40 <= done_before < 200
+    assert main([*args, "--out", str(tmp_path / "killed"), "--jobs", "2"]) == 0
+    rerun = json.loads((tmp_path / "killed" / "summary.json").read_text())["counts"]
+    assert rerun["skipped"] == done_before and rerun["ok"] + rerun["skipped"] == 200
+    assert main([*args, "--out", str(tmp_path / "whole"), "--jobs", "2"]) == 0
+    assert_same_outputs(tmp_path / "killed", tmp_path / "whole")
+    assert comparable_rows(tmp_path / "killed") == comparable_rows(tmp_path / "whole")
+    assert not list((tmp_path / "killed").glob(".*.tmp-*"))
+
+
+def test_dask_local_cluster_gives_the_same_outputs(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    feats = comparable_parcels()[1::9][:24] + made_up(4)
+    src = write_collection(tmp_path / "in.geojson", feats)
+    here = run_batch([src], tmp_path / "here", jobs=0, kind="quad8", divisions=2)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        assert main(["batch", str(src), "--out", str(tmp_path / "dask"), "--kind", "quad8", "--divisions", "2",
+                     "--dask", cluster.scheduler_address, "--quiet"]) == here.exit_code
+    assert 0 < here.counts()["ok"] < len(feats)
+    assert comparable_rows(tmp_path / "here") == comparable_rows(tmp_path / "dask")
+    assert_same_outputs(tmp_path / "here", tmp_path / "dask")
