@@ -29,12 +29,13 @@ import io
 import json
 import multiprocessing
 import os
+import pickle
 import time
 import zipfile
 from collections import deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
@@ -203,8 +204,6 @@ class _Task:
 
 def _portable(exc: BaseException) -> Exception:
     """``exc`` if it survives pickling (to come back from a worker), else an AutoquadError copy."""
-    import pickle
-
     try:
         pickle.loads(pickle.dumps(exc))
         return exc
@@ -294,7 +293,8 @@ def _context():
 
 def _pool_pass(queue: deque, workers: int, window: int, emit) -> list[list[_Task]]:
     """Run chunks from ``queue`` until it is empty or a worker dies; returns the chunks in flight then."""
-    with ProcessPoolExecutor(workers, mp_context=_context()) as pool:
+    pool = ProcessPoolExecutor(workers, mp_context=_context())
+    try:
         inflight: dict = {}
         while queue or inflight:
             while queue and len(inflight) < window:
@@ -311,6 +311,8 @@ def _pool_pass(queue: deque, workers: int, window: int, emit) -> list[list[_Task
                     emit(r)
             if broken:
                 return list(inflight.values())
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
     return []
 
 
@@ -338,9 +340,14 @@ def _run_processes(tasks: list[_Task], jobs: int, emit) -> None:
 
 def _run_dask(tasks: list[_Task], address, jobs: int, emit) -> None:
     """Run on a Dask cluster (``address`` or a distributed.Client); a failed chunk is split up."""
-    from distributed import Client, as_completed
-
-    client = address if isinstance(address, Client) else Client(address)
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise OptionError("dask: expected the optional distributed package (pip install autoquad[dask])") from None
+    try:
+        client = address if isinstance(address, Client) else Client(address)
+    except (OSError, ValueError, TypeError) as exc:
+        raise OptionError(f"dask: expected a reachable scheduler address, got {address!r}: {exc}") from None
     try:
         chunks = _chunks(tasks, _chunk_size(len(tasks), max(jobs, len(client.nthreads()))))
         futures = {client.submit(_run_chunk, c, pure=False): c for c in chunks}
@@ -403,17 +410,23 @@ def mesh_many(
 ) -> list[Result]:
     """Mesh every geometry; one :class:`Result` per geometry, in input order, never raising for one.
 
-    geometries    anything autoquad.mesh takes (shapely, WKT, GeoJSON geometry mappings, (n, 2)
-                  arrays), or batch_sources.Feature objects
+    geometries    shapely geometries, WKT text, GeoJSON geometry mappings, (n, 2) vertex arrays,
+                  or batch_sources.Feature objects
     jobs          worker processes (0 = in this process, unprotected against native crashes)
     max_elements  refuse a geometry whose estimated mesh has more elements (ElementLimitError)
     dask          a Dask scheduler address or distributed.Client to run on instead of processes
     progress      called as progress(done, total, result) after each result
     options       kind, divisions, front, min_angle, max_area (as for autoquad.mesh)
+
+    Worker processes start through multiprocessing's forkserver: a script calling this with
+    jobs >= 1 needs the usual ``if __name__ == "__main__":`` guard.
     """
     jobs = _check_jobs(jobs)
     options = _mesh_options(options)
-    feats = [g if isinstance(g, Feature) else Feature(k, None, f"geometry {k}", g) for k, g in enumerate(geometries)]
+    feats = [
+        replace(g, index=k) if isinstance(g, Feature) else Feature(k, None, f"geometry {k}", g)
+        for k, g in enumerate(geometries)
+    ]
     tasks = [_Task(f, options, max_elements) for f in feats]
     results: dict[int, Result] = {}
 
@@ -496,7 +509,10 @@ def run_batch(
     format      output format of each mesh (npz)
     force       redo every feature, even those complete from an earlier run
     properties  take kind, divisions, min_angle, max_area from each feature's properties
-    jobs, max_elements, dask, progress, options: as for :func:`mesh_many`
+    jobs, max_elements, dask, progress, options: as for :func:`mesh_many`; with ``dask``, the
+    workers write into ``out``, which must be on a file system they share.
+
+    Returns the summary (also written); progress(done, to_do, result) counts this run's features.
     """
     if format not in FORMATS:
         raise FormatError(f"format: expected one of {', '.join(FORMATS)}, got {format!r}")

@@ -385,12 +385,18 @@ def test_kill_and_rerun_gives_the_uninterrupted_outputs(tmp_path):
 
 def test_dask_local_cluster_gives_the_same_outputs(tmp_path):
     distributed = pytest.importorskip("distributed")
+    dask = pytest.importorskip("dask")
     feats = comparable_parcels()[1::9][:24] + made_up(4)
     src = write_collection(tmp_path / "in.geojson", feats)
     here = run_batch([src], tmp_path / "here", jobs=0, kind="quad8", divisions=2)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    quick_failure = dask.config.set({"distributed.scheduler.allowed-failures": 0})  # no retries of a crash
+    with quick_failure, distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
         assert main(["batch", str(src), "--out", str(tmp_path / "dask"), "--kind", "quad8", "--divisions", "2",
                      "--dask", cluster.scheduler_address, "--quiet"]) == here.exit_code
+        crashed = mesh_many([DOMAINS["ninegon"], Crash(), DOMAINS["hexagon"]], dask=cluster.scheduler_address)
+    assert [r.status for r in crashed] == ["ok", "failed", "ok"] and isinstance(crashed[1].error, WorkerCrashError)
     assert 0 < here.counts()["ok"] < len(feats)
     assert comparable_rows(tmp_path / "here") == comparable_rows(tmp_path / "dask")
     assert_same_outputs(tmp_path / "here", tmp_path / "dask")
