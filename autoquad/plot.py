@@ -175,7 +175,7 @@ def draw_mesh(
             ax.scatter(xy[:, 0], xy[:, 1], s=size, c=colour, zorder=5, linewidths=0)
     if marked is not None and len(marked):
         centre = (polygons[marked]).mean(axis=1)
-        ax.scatter(centre[:, 0], centre[:, 1], s=90, facecolors="none", edgecolors="#e74c3c", linewidths=1.6, zorder=6)
+        ax.scatter(centre[:, 0], centre[:, 1], s=110, facecolors="none", edgecolors="#6c3483", linewidths=2.0, zorder=6)
     fontsize = 7 if mesh.n_cells > 20 else 9
     if element_numbers:
         _number_elements(ax, mesh, offsets, fontsize)
