@@ -14,7 +14,10 @@ from .errors import AutoquadError
 from .front import manual
 from .geometry import Domain, as_domain
 from .mesh import Mesh
+from .plot import plot
+from .quality import Quality, quality
 from .refine import align, refine
+from .report import write_report
 from .upgrade import upgrade
 
 __version__ = "0.1.0"
@@ -24,6 +27,7 @@ __all__ = [
     "Domain",
     "KINDS",
     "Mesh",
+    "Quality",
     "align",
     "as_domain",
     "check",
@@ -32,6 +36,9 @@ __all__ = [
     "errors",
     "manual",
     "mesh",
+    "plot",
+    "quality",
     "refine",
     "upgrade",
+    "write_report",
 ]

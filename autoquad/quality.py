@@ -31,12 +31,23 @@ import numpy as np
 from .elements import element
 from .errors import OptionError
 
-__all__ = ["Quality", "MetricInfo", "METRICS", "quality", "corner_quality", "sampled_det_j", "BIG"]
+__all__ = ["Quality", "MetricInfo", "METRICS", "outside_range", "quality", "corner_quality", "sampled_det_j", "BIG"]
 
 BIG = 1e30
 """Verdict's VERDICT_DBL_MAX: the value it gives for "infinite"."""
 TINY = 1e-30
 """Verdict's VERDICT_DBL_MIN: lengths and areas below it count as zero."""
+
+
+def outside_range(values, low: float | None, high: float | None, open_low: bool = False) -> np.ndarray:
+    """(M,) bool: ``values`` below ``low`` (at or below when ``open_low``), above ``high``, or NaN."""
+    values = np.asarray(values, dtype=float)
+    bad = np.isnan(values)
+    if low is not None:
+        bad |= values <= low if open_low else values < low
+    if high is not None:
+        bad |= values > high
+    return bad
 
 
 @dataclass(frozen=True)
@@ -55,13 +66,7 @@ class MetricInfo:
 
     def outside(self, values: np.ndarray) -> np.ndarray:
         """(M,) bool: values outside the acceptable range (NaN counts as outside)."""
-        values = np.asarray(values, dtype=float)
-        bad = np.isnan(values)
-        if self.low is not None:
-            bad |= values <= self.low if self.open_low else values < self.low
-        if self.high is not None:
-            bad |= values > self.high
-        return bad
+        return outside_range(values, self.low, self.high, self.open_low)
 
     def range_text(self) -> str:
         lo = "-inf" if self.low is None else f"{self.low:g}"

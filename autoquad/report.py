@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import OptionError
-from .quality import BIG, METRICS, Quality, quality as compute_quality
+from .quality import BIG, METRICS, Quality, outside_range, quality as compute_quality
 
 __all__ = [
     "SCHEMA",
@@ -68,6 +68,7 @@ SCHEMA = "autoquad-quality-report"
 SCHEMA_VERSION = 1
 FORMATS = {".json": "json", ".md": "md", ".markdown": "md", ".html": "html", ".htm": "html"}
 WORST = 10
+_METRIC_INFO = {m.name: m for m in METRICS}
 
 
 @dataclass(frozen=True)
@@ -93,13 +94,7 @@ class Threshold:
 
     def failing(self, values: np.ndarray) -> np.ndarray:
         """(M,) bool: elements that break the check (NaN breaks it)."""
-        values = np.asarray(values, dtype=float)
-        bad = np.isnan(values)
-        if self.low is not None:
-            bad |= values <= self.low if self.strict else values < self.low
-        if self.high is not None:
-            bad |= values > self.high
-        return bad
+        return outside_range(values, self.low, self.high, self.strict)
 
 
 DEFAULT_CHECKS = (
@@ -260,13 +255,6 @@ def _fmt(x) -> str:
     return f"{x:.6g}"
 
 
-def _range(acceptable: dict) -> str:
-    low, high = acceptable["low"], acceptable["high"]
-    if high is None:
-        return f"{'>' if acceptable['low_open'] else '>='} {low:g}"
-    return f"{'(' if acceptable['low_open'] else '['}{low:g}, {high:g}]"
-
-
 def _tables(summary: dict) -> list[tuple[str, list[str], list[list[str]]]]:
     """(title, header, rows) of every table in the report, shared by Markdown and HTML."""
     m = summary["mesh"]
@@ -285,11 +273,11 @@ def _tables(summary: dict) -> list[tuple[str, list[str], list[list[str]]]]:
     metric_rows = [
         [
             row["label"] + (f" ({row['unit']})" if row["unit"] else ""),
-            _range(row["acceptable"]),
+            _METRIC_INFO[name].range_text(),
             *(_fmt(row[k]) for k in ("min", "p01", "median", "mean", "max")),
             f"{row['outside']} ({100 * row['outside_fraction']:.1f}%)",
         ]
-        for row in summary["metrics"].values()
+        for name, row in summary["metrics"].items()
     ]
     worst_rows = [
         [

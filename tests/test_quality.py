@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from quad_meshes import grid, split_triangles, upgrade
 
+import autoquad
 from autoquad.elements import element
 from autoquad.errors import OptionError
 from autoquad.mesh import Mesh
@@ -185,7 +186,7 @@ def test_real_meshes_match_vtk_on_their_corners(kind):
 
 def test_quality_of_a_real_mesh():
     mesh = split_triangles()
-    q = quality(mesh)
+    q = autoquad.quality(mesh)
     assert len(q) == mesh.n_cells and q.kind == "quad4"
     assert q.valid.all()
     assert q.area.sum() == pytest.approx(mesh.domain.area, rel=1e-12)
