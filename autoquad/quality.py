@@ -11,6 +11,11 @@ its conventions (see ``shared/reference/quality.md``):
     P0 ---L0--- P1
 
 - "infinite" is ``BIG`` = 1e30 (a quad with a non-positive corner area has condition 1e30);
+- "zero" is ``TINY`` = 10 x machine epsilon (2.2e-15), and most metrics compare it with quantities
+  scaled by the element's bounding-box diagonal (VTK 9.7's Verdict; its value was measured against
+  VTK 9.7.2). Angles compare raw edge lengths, and the centre normal n_c is zero when
+  |X1 x X2| <= 2 TINY, so a square of side 1e-8 scores Jacobian 0 and condition 1e30 (as in VTK);
+  ``valid`` and the sampled det J below have no such absolute threshold;
 - a *collapsed* quad (P3 == P2 exactly) is scored as the triangle P0 P1 P2 for the angles,
   equiangle skew, condition, Jacobian and scaled Jacobian;
 - a quad with a zero-length edge scores min angle 360, max angle 0, scaled Jacobian 0, shape 0;
@@ -35,8 +40,8 @@ __all__ = ["Quality", "MetricInfo", "METRICS", "outside_range", "quality", "corn
 
 BIG = 1e30
 """Verdict's VERDICT_DBL_MAX: the value it gives for "infinite"."""
-TINY = 1e-30
-"""Verdict's VERDICT_DBL_MIN: lengths and areas below it count as zero."""
+TINY = 10.0 * np.finfo(np.float64).eps
+"""VERDICT_DBL_MIN of VTK 9.7's Verdict: scaled lengths and areas below it count as zero."""
 
 
 def outside_range(values, low: float | None, high: float | None, open_low: bool = False) -> np.ndarray:
@@ -143,8 +148,14 @@ class Quality:
 
 
 def _clamp(x: np.ndarray) -> np.ndarray:
-    """Verdict's final clamp: positive values capped at BIG, the rest floored at -BIG (NaN kept)."""
-    return np.where(x > 0, np.minimum(x, BIG), np.maximum(x, -BIG))
+    """Verdict's final clamp with C's fmin / fmax: positives capped at BIG, the rest (NaN too) >= -BIG."""
+    return np.where(x > 0, np.fmin(x, BIG), np.fmax(x, -BIG))
+
+
+def _char_size(p: np.ndarray) -> np.ndarray:
+    """(M,) Verdict's element scale: the bounding-box diagonal of the points p (M, k, 2), 1 if tiny."""
+    diagonal = np.hypot(*(p.max(axis=1) - p.min(axis=1)).T)
+    return np.where(diagonal < TINY, 1.0, diagonal)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -161,6 +172,7 @@ def _norm(a: np.ndarray) -> np.ndarray:
 
 
 def _angle_deg(cos: np.ndarray) -> np.ndarray:
+    """Degrees of arccos(cos), the cosine clamped to [-1, 1] as VerdictVector::interior_angle does."""
     return np.arccos(np.clip(cos, -1.0, 1.0)) * (180.0 / np.pi)
 
 
@@ -170,15 +182,16 @@ def _triangle(p: np.ndarray) -> dict[str, np.ndarray]:
     s1 = p[:, 2] - p[:, 1]
     s2 = p[:, 2] - p[:, 0]
     sq = np.stack([_dot(s0, s0), _dot(s1, s1), _dot(s2, s2)], axis=1)  # (T, 3)
+    lengths = np.sqrt(sq)
     rows = np.arange(len(p))
     zero = (sq == 0.0).any(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
         # angle opposite side k: side 0 at P2 (s2, s1), side 1 at P0 (s0, s2), side 2 at P1 (s0, -s1)
         opposite = np.stack(
             [
-                _angle_deg(_dot(s2, s1) / np.sqrt(sq[:, 2] * sq[:, 1])),
-                _angle_deg(_dot(s0, s2) / np.sqrt(sq[:, 0] * sq[:, 2])),
-                _angle_deg(-_dot(s0, s1) / np.sqrt(sq[:, 0] * sq[:, 1])),
+                _angle_deg(_dot(s2, s1) / (lengths[:, 2] * lengths[:, 1])),
+                _angle_deg(_dot(s0, s2) / (lengths[:, 0] * lengths[:, 2])),
+                _angle_deg(-_dot(s0, s1) / (lengths[:, 0] * lengths[:, 1])),
             ],
             axis=1,
         )
@@ -190,12 +203,11 @@ def _triangle(p: np.ndarray) -> dict[str, np.ndarray]:
             BIG,
             np.minimum((sq[:, 0] + sq[:, 2] - _dot(s0, s2)) / (twice_area * np.sqrt(3.0)), BIG),
         )
-        lengths = np.sqrt(sq)
         products = np.maximum(
             lengths[:, 0] * lengths[:, 2],
             np.maximum(lengths[:, 2] * lengths[:, 1], lengths[:, 0] * lengths[:, 1]),
         )
-        scaled = np.where(products < TINY, 0.0, _clamp(twice_area * (2.0 / np.sqrt(3.0)) / products))
+        scaled = np.where(products / _char_size(p) ** 2 < TINY, 0.0, _clamp(twice_area * (2.0 / np.sqrt(3.0)) / products))
     return {
         "min_angle": min_angle,
         "max_angle": max_angle,
@@ -219,7 +231,9 @@ def corner_quality(corners: np.ndarray) -> dict[str, np.ndarray]:
     sq = _dot(edges, edges)
     normals = _cross(prev, edges)  # N_i . z, (M, 4)
     centre = _cross(edges[:, 0] - edges[:, 2], edges[:, 1] - edges[:, 3])
-    unit_centre = np.where(np.abs(centre) > TINY, np.sign(centre), centre)  # VerdictVector::normalize
+    # VerdictVector::normalize zeroes the centre normal when |X1 x X2| <= 2 TINY (measured, VTK 9.7.2)
+    unit_centre = np.where(np.abs(centre) > 2.0 * TINY, np.sign(centre), 0.0)
+    size = _char_size(p)
     areas = unit_centre[:, None] * normals  # a_i, (M, 4)
     prev_length = np.roll(length, 1, axis=1)
     prev_sq = np.roll(sq, 1, axis=1)
@@ -228,36 +242,41 @@ def corner_quality(corners: np.ndarray) -> dict[str, np.ndarray]:
     x12 = p[:, 0] + p[:, 2] - p[:, 1] - p[:, 3]
     len1, len2 = _norm(x1), _norm(x2)
     diagonal_sq = np.maximum(_dot(p[:, 2] - p[:, 0], p[:, 2] - p[:, 0]), _dot(p[:, 3] - p[:, 1], p[:, 3] - p[:, 1]))
-    short_edge = (length < TINY).any(axis=1)
+    short_edge = (length / size[:, None] < TINY).any(axis=1)
     any_negative = (areas < 0).any(axis=1)
     out: dict[str, np.ndarray] = {}
     with np.errstate(divide="ignore", invalid="ignore"):
-        # angle at corner i+1 between L_i and L_{i+1}
-        angles = _angle_deg(-_dot(edges, np.roll(edges, -1, axis=1)) / (length * np.roll(length, -1, axis=1)))
+        # angle at corner i+1 between L_i and L_{i+1}, radians; a cosine pushed past +-1 by rounding
+        # gives NaN, which Verdict's fmin / fmax skip (its running minimum starts at "360")
+        radians = np.arccos(-_dot(edges, np.roll(edges, -1, axis=1)) / (length * np.roll(length, -1, axis=1)))
+        to_degrees = 180.0 / np.pi
         degenerate = (length <= TINY).any(axis=1)
-        min_angle = np.where(degenerate, 360.0, angles.min(axis=1))
-        max_angle = angles.max(axis=1)
+        min_angle = np.fmin.reduce(np.column_stack([np.full(len(p), 360.0), radians]), axis=1) * to_degrees
+        max_angle = np.fmax.reduce(np.column_stack([np.zeros(len(p)), radians]), axis=1) * to_degrees
+        min_angle = np.where(degenerate, 360.0, min_angle)
         max_angle = np.where(degenerate, 0.0, np.where(any_negative, 360.0 - max_angle, max_angle))
-        out["scaled_jacobian"] = np.where(short_edge, 0.0, _clamp((areas / (length * prev_length)).min(axis=1)))
+        scaled = np.fmin.reduce(np.column_stack([np.full(len(p), BIG), areas / (length * prev_length)]), axis=1)
+        out["scaled_jacobian"] = np.where(short_edge, 0.0, _clamp(scaled))
         out["min_angle"] = min_angle
         out["max_angle"] = max_angle
         out["aspect_ratio"] = _clamp(length.max(axis=1) * length.sum(axis=1) / areas.sum(axis=1))
         m2, big2 = sq.min(axis=1), sq.max(axis=1)
-        out["edge_ratio"] = np.where(m2 < TINY, BIG, _clamp(np.sqrt(big2 / m2)))
+        out["edge_ratio"] = np.where(m2 / size**2 < TINY, BIG, _clamp(np.sqrt(big2 / m2)))
         skew = np.abs(_dot(x1, x2) / (len1 * len2))
-        out["skew"] = np.where((len1 < TINY) | (len2 < TINY), 0.0, np.minimum(skew, BIG))
+        # VerdictVector::normalize zeroes vectors up to 2 TINY long (measured), the axes are scaled
+        out["skew"] = np.where(np.minimum(len1, len2) / size <= 2.0 * TINY, 0.0, np.fmin(skew, BIG))
         shortest_axis = np.minimum(len1, len2)
-        out["taper"] = np.where(shortest_axis < TINY, BIG, np.minimum(_norm(x12) / shortest_axis, BIG))
+        out["taper"] = np.where(shortest_axis / size < TINY, BIG, np.fmin(_norm(x12) / shortest_axis, BIG))
         stretch = np.sqrt(2.0) * np.sqrt(sq.min(axis=1) / diagonal_sq)
-        out["stretch"] = np.where(diagonal_sq < TINY, BIG, np.minimum(stretch, BIG))
+        out["stretch"] = np.where(diagonal_sq / size**2 < TINY, BIG, np.fmin(stretch, BIG))
         # corner i: |P_i - P_{i+1}|^2 + |P_i - P_{i-1}|^2 over a_i
-        corner_condition = np.where(areas < TINY, BIG, (sq + prev_sq) / areas)
-        worst = np.maximum(corner_condition.max(axis=1), 0.0)
+        corner_condition = np.where(areas / size[:, None] ** 2 < TINY, BIG, (sq + prev_sq) / areas)
+        worst = np.fmax.reduce(np.column_stack([np.zeros(len(p)), corner_condition]), axis=1)
         out["condition"] = np.where(worst >= BIG, BIG, worst / 2.0)
-        shape = 2.0 * (areas / (sq + prev_sq)).min(axis=1)
+        shape = 2.0 * np.fmin.reduce(np.column_stack([np.full(len(p), BIG), areas / (sq + prev_sq)]), axis=1)
         shape = np.where(shape < TINY, 0.0, _clamp(shape))
-        out["shape"] = np.where((sq <= TINY).any(axis=1), 0.0, shape)
-        out["jacobian"] = _clamp(areas.min(axis=1))
+        out["shape"] = np.where((sq / size[:, None] ** 2 <= TINY).any(axis=1), 0.0, shape)
+        out["jacobian"] = _clamp(np.fmin.reduce(areas, axis=1))
         out["area"] = _clamp(0.25 * areas.sum(axis=1))
     collapsed = (p[:, 3] == p[:, 2]).all(axis=1)
     if collapsed.any():

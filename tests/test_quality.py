@@ -172,6 +172,37 @@ def test_random_quads_match_vtk_including_degenerate_and_inverted():
     assert_matches_vtk(corners)
 
 
+def test_near_degenerate_quads_match_vtk_at_every_scale():
+    # Verdict's zero thresholds act on element-scaled quantities, its angles on raw lengths
+    rng = np.random.default_rng(11)
+    n = 3000
+    scaled = rng.uniform(-1, 1, (n, 4, 2)) * 10.0 ** rng.uniform(-18, 3, (n, 1, 1))
+    short = rng.uniform(-1, 1, (n, 4, 2))
+    short[:, 3] = short[:, 0] + 10.0 ** rng.uniform(-18, -5, (n, 1)) * rng.uniform(-1, 1, (n, 2))
+    nearly_collapsed = rng.uniform(-1, 1, (n, 4, 2))
+    nearly_collapsed[:, 3] = nearly_collapsed[:, 2] + 10.0 ** rng.uniform(-18, -5, (n, 1)) * rng.uniform(-1, 1, (n, 2))
+    straight = rng.uniform(-1, 1, (n, 4, 2))
+    t = rng.uniform(0.1, 0.9, (n, 1))
+    straight[:, 1] = (1 - t) * straight[:, 0] + t * straight[:, 2]  # a 180-degree corner
+    spike = rng.uniform(-1, 1, (n, 4, 2))
+    spike[:, 2] = spike[:, 1] + rng.uniform(0.1, 2, (n, 1)) * (spike[:, 1] - spike[:, 0])  # a 0-degree corner
+    d = 10.0 ** -np.arange(2, 20, 0.1)
+    flat = np.stack([np.zeros_like(d), np.zeros_like(d), np.ones_like(d), -d, 2 + 0 * d, 0 * d, 1 + 0 * d, 1 + 0 * d], 1)
+    square = np.array([(0, 0), (1, 0), (1, 1), (0, 1)], dtype=float)
+    tiny = square * 10.0 ** -np.arange(0, 18, 0.1)[:, None, None]
+    lattice = np.round(rng.uniform(-1, 1, (n, 4, 2)) * 2) / 2 * 10.0 ** rng.choice([-7, 0, 5], (n, 1, 1))
+    for corners in [scaled, short, nearly_collapsed, straight, spike, flat.reshape(-1, 4, 2), tiny, lattice]:
+        assert_matches_vtk(corners)
+
+
+def test_tiny_elements_follow_vtk_but_stay_valid():
+    # a square of side 1e-8: |X1 x X2| = 4e-16 is "zero" to VTK 9.7, so its corner areas are 0
+    q = one(1e-8 * np.array([(0, 0), (1, 0), (1, 1), (0, 1)]))
+    assert q["jacobian"][0] == 0.0 and q["condition"][0] == BIG and q["scaled_jacobian"][0] == 0.0
+    assert q["valid"][0]
+    assert one(1e-7 * np.array([(0, 0), (1, 0), (1, 1), (0, 1)]))["scaled_jacobian"][0] == pytest.approx(1.0)
+
+
 @pytest.mark.parametrize("kind", ["quad4", "quad8", "quad9", "quad16", "quad25"])
 def test_real_meshes_match_vtk_on_their_corners(kind):
     mesh = upgrade(split_triangles(), kind) if kind != "quad4" else split_triangles()
@@ -250,3 +281,12 @@ def test_metric_ranges_count_outside_values():
     assert info["scaled_jacobian"].outside(np.array([0.29, 0.3, 1.0, np.nan])).tolist() == [True, False, False, True]
     assert info["area"].outside(np.array([0.0, 1e-9])).tolist() == [True, False]
     assert info["area"].range_text() == "> 0" and info["min_angle"].range_text() == "[45, 90]"
+
+
+@pytest.mark.parametrize("kind", ["quad4", "quad9", "quad25"])
+def test_pipeline_meshes_of_every_test_domain_match_vtk(domain, kind):
+    mesh = autoquad.mesh(domain, kind=kind, divisions=2)
+    assert_matches_vtk(mesh.points[mesh.corners])
+    q = quality(mesh)
+    assert q.valid.all() and (q.min_det_j > 0).all()
+    assert q.area.sum() == pytest.approx(domain.area, rel=1e-9)

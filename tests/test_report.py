@@ -1,6 +1,7 @@
 """autoquad.report: the summary's numbers, thresholds, the three formats, and the CLI."""
 
 import base64
+import dataclasses
 import io
 import json
 import re
@@ -130,15 +131,23 @@ def test_json_is_strict_and_versioned(summary):
     }
 
 
-def test_json_holds_degenerate_elements_as_null_and_1e30():
-    # a good square and an element whose four corners coincide: aspect ratio 0/0 is NaN
+def test_json_holds_verdicts_infinities_and_nan_as_null():
+    # a good square and an element whose four corners coincide: Verdict's aspect ratio is 0 / 0,
+    # which its fmax clamp turns into -1e30; its edge ratio is "infinite", 1e30
     points = [(0, 0), (1, 0), (1, 1), (0, 1), (5, 5), (5, 5), (5, 5), (5, 5)]
     mesh = Mesh(points, [[0, 1, 2, 3], [4, 5, 6, 7]])
-    data = json.loads(to_json(summarize(mesh)))
-    assert data["metrics"]["aspect_ratio"]["outside"] == 1
+    q = quality(mesh)
+    data = json.loads(to_json(summarize(mesh, quality=q)))
+    assert data["metrics"]["aspect_ratio"]["min"] == -1e30 and data["metrics"]["aspect_ratio"]["outside"] == 1
     assert data["metrics"]["edge_ratio"]["max"] == 1e30
-    assert data["metrics"]["aspect_ratio"]["min"] == pytest.approx(1.0)
-    assert not data["passed"]
+    assert not data["passed"] and data["validity"]["invalid_ids"] == [1]
+    # a statistic that is not a number is written as null, and NaN counts as outside
+    q_nan = dataclasses.replace(q, skew=np.array([0.0, np.nan]))
+    data = json.loads(to_json(summarize(mesh, quality=q_nan)))
+    assert data["metrics"]["skew"]["outside"] == 1
+    assert data["metrics"]["skew"]["max"] == 0.0  # NaN left out of the statistics
+    all_nan = dataclasses.replace(q, skew=np.array([np.nan, np.nan]))
+    assert json.loads(to_json(summarize(mesh, quality=all_nan)))["metrics"]["skew"]["median"] is None
 
 
 def test_markdown(summary):
