@@ -13,6 +13,7 @@ that do not know autoquad. Messages say what was expected, what was found and wh
     |   +-- ZeroAreaError          a ring or polygon with zero area
     |   +-- SelfIntersectionError  ring crosses or touches itself (with the point)
     |   +-- HoleError              a hole outside, crossing or touching its shell / another hole
+    |   +-- SliverError            vertices or edges closer than rounding can resolve (with the point)
     |   +-- OptionError            an option out of range (kind, divisions, size, ...)
     +-- MeshError                  a mesh that fails a check
     |   +-- ConformityError        edges shared wrongly, hanging or duplicate nodes
@@ -34,6 +35,7 @@ __all__ = [
     "ZeroAreaError",
     "SelfIntersectionError",
     "HoleError",
+    "SliverError",
     "OptionError",
     "MeshError",
     "ConformityError",
@@ -85,6 +87,14 @@ class SelfIntersectionError(InputError):
 
 class HoleError(InputError):
     """A hole lies outside its shell, crosses it, or touches it or another hole."""
+
+
+class SliverError(InputError):
+    """A vertex nearly on another vertex or edge (a sliver); ``point`` holds the (x, y) where."""
+
+    def __init__(self, message: str, point: tuple[float, float] | None = None):
+        super().__init__(message)
+        self.point = point
 
 
 class OptionError(InputError):

@@ -1,20 +1,77 @@
 """Reading and validating polygons: every input form becomes a normalised :class:`Domain`.
 
-(Minimal version: shapely polygons and coordinate arrays. The full readers and validation
-follow in their own change.)
+    as_domain(obj)  ==  validate(*read_geometry(obj))
+
+``read_geometry(obj) -> (geometry, properties)`` only parses. It accepts a shapely Polygon or
+MultiPolygon; WKT text; GeoJSON text or a dict (Polygon, MultiPolygon, Feature, a FeatureCollection
+of exactly one feature) or any object with ``__geo_interface__``; a path (str or pathlib.Path) to a
+``.wkt``, ``.geojson`` or ``.json`` file; an (n, 2) vertex array or list; a list of rings
+``[shell, hole, ...]`` each a list of [x, y] (the earcut fixture format); a list of such polygons.
+A string naming an existing file is a path; otherwise it is read as JSON or WKT.
+
+``validate(geometry, properties) -> Domain`` checks and normalises:
+
+- shells counter-clockwise, holes clockwise; the repeated closing vertex and consecutive duplicate
+  vertices removed; collinear vertices kept (they are boundary nodes the user gave); z (and m)
+  dropped, with a warning when z varies; empty holes and empty parts dropped;
+- refused, each with its error from :mod:`autoquad.errors` saying what was expected, what was
+  found and where (ring r = r-th ring in ring order, vertices and edges numbered from 0 as given):
+
+  NonFiniteError         a NaN or infinite coordinate, or one beyond +-1e150 (its square overflows)
+  TooFewVerticesError    a ring with fewer than 3 distinct vertices
+  ZeroAreaError          a ring whose vertices lie on one line: the area of their convex hull is
+                         at most REL_TOL * L**2 (L = longest side of the ring's bounding box)
+  SelfIntersectionError  a ring crossing or touching itself; parts that overlap or share a
+                         boundary segment (parts meeting at isolated points are fine)
+  HoleError              a hole outside its shell, crossing or touching it, or overlapping,
+                         containing or touching another hole of its part
+  SliverError            a vertex closer than REL_TOL * L to another vertex or to an edge it is
+                         not on (L = longest bounding-box side of its part), or two parts closer
+                         than that without touching: near-duplicate vertices and slivers thinner
+                         than rounding, which the triangulator downstream cannot resolve
+  GeometryTypeError      not a Polygon / MultiPolygon;  EmptyGeometryError  nothing left
+  ParseError             malformed WKT / JSON / coordinates (with line and column, or JSON path)
+
+Names (for boundary tags): ``ring_names`` defaults to "outer" for each shell and "hole-0", "hole-1",
+... for the holes numbered over all parts. ``properties["ring_names"]`` (one per non-empty ring) and
+``properties["edge_names"]`` (per ring: None or one name per edge as given; edge s joins vertex s
+and s+1) override; edge names follow the normalisation, so ``Domain.edge_names[r][s]`` names the
+edge from vertex s to s+1 of ``Domain.rings()[r]``. Names of zero-length edges are dropped.
 """
 
 from __future__ import annotations
 
+import json
+import os
+import re
+import warnings
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry.base import BaseGeometry
 
-from .errors import GeometryTypeError, InputError
+from .errors import (
+    EmptyGeometryError,
+    FormatError,
+    GeometryTypeError,
+    HoleError,
+    InputError,
+    NonFiniteError,
+    OptionError,
+    ParseError,
+    SelfIntersectionError,
+    SliverError,
+    TooFewVerticesError,
+    ZeroAreaError,
+)
 
-__all__ = ["Domain", "as_domain"]
+__all__ = ["Domain", "as_domain", "read_geometry", "validate", "REL_TOL", "MAX_COORDINATE"]
+
+REL_TOL = 1e-12
+MAX_COORDINATE = 1e150
 
 
 @dataclass(frozen=True)
@@ -42,28 +99,702 @@ class Domain:
         return out
 
 
-def _normalise(poly: Polygon) -> Polygon:
-    return shapely.geometry.polygon.orient(poly, 1.0)
+# --------------------------------------------------------------------------------------------
+# public API
 
 
-def as_domain(geometry) -> Domain:
-    """A validated Domain from a shapely (Multi)Polygon or an (n, 2) vertex array."""
-    if isinstance(geometry, Domain):
-        return geometry
-    if isinstance(geometry, (Polygon, MultiPolygon)):
-        geom = geometry
-    else:
+def as_domain(obj, *, properties: dict | None = None, check: bool = True) -> Domain:
+    """A normalised Domain from any accepted input (see the module docstring).
+
+    ``properties`` update those read from the input (e.g. ``{"ring_names": [...]}`` for WKT).
+    ``check=False`` skips the validity checks (only for input already known to be valid).
+    """
+    if isinstance(obj, Domain):
+        return obj
+    geom, props = read_geometry(obj)
+    props = {**props, **(properties or {})}
+    return validate(geom, props) if check else _build(geom, props, check=False)
+
+
+def read_geometry(obj) -> tuple[BaseGeometry, dict]:
+    """Parse ``obj`` into (shapely geometry, properties dict) without validating it."""
+    if isinstance(obj, BaseGeometry):
+        return obj, {}
+    if isinstance(obj, os.PathLike):
+        return _read_path(Path(obj))
+    if isinstance(obj, str):
+        return _read_string(obj)
+    if isinstance(obj, dict):
+        return _read_geojson(obj, "GeoJSON")
+    if hasattr(obj, "__geo_interface__"):
+        return _read_geojson(obj.__geo_interface__, type(obj).__name__)
+    if isinstance(obj, (list, tuple, np.ndarray)):
+        return _geometry_from_coordinates(obj, "coordinates"), {}
+    raise GeometryTypeError(
+        f"expected a polygon (shapely geometry, WKT, GeoJSON, file path or vertex array), "
+        f"got {type(obj).__name__}"
+    )
+
+
+def validate(geom: BaseGeometry, properties: dict | None = None) -> Domain:
+    """Check ``geom`` and normalise it into a Domain; raise the specific InputError if it is bad."""
+    return _build(geom, dict(properties or {}), check=True)
+
+
+# --------------------------------------------------------------------------------------------
+# readers
+
+_GEOJSON_GEOMETRIES = {"Point", "MultiPoint", "LineString", "MultiLineString", "GeometryCollection"}
+_WKT_TYPES = {
+    "POINT", "LINESTRING", "LINEARRING", "POLYGON", "MULTIPOINT", "MULTILINESTRING",
+    "MULTIPOLYGON", "GEOMETRYCOLLECTION", "TRIANGLE", "TIN", "POLYHEDRALSURFACE",
+    "CIRCULARSTRING", "COMPOUNDCURVE", "CURVEPOLYGON", "MULTICURVE", "MULTISURFACE",
+}
+_SUFFIXES = (".wkt", ".geojson", ".json")
+
+
+def _wkt_type(word: str) -> tuple[str, str] | None:
+    """(type, dims) of a WKT keyword such as 'POLYGON' or 'POLYGONZ', else None."""
+    name = word.upper()
+    for dims in ("", "ZM", "Z", "M"):
+        base = name[: len(name) - len(dims)]
+        if name.endswith(dims) and base in _WKT_TYPES:
+            return base, dims
+    return None
+
+
+def _read_string(text: str) -> tuple[BaseGeometry, dict]:
+    s = text.strip()
+    if not s:
+        raise EmptyGeometryError("expected WKT, GeoJSON or a file path, got an empty string")
+    if len(s) < 4096 and "\n" not in s and "(" not in s and "{" not in s:
         try:
-            geom = Polygon(np.asarray(geometry, dtype=float))
-        except (TypeError, ValueError) as exc:
-            raise GeometryTypeError(f"expected a polygon, got {type(geometry).__name__}: {exc}") from None
-    if not geom.is_valid:
-        raise InputError(f"invalid polygon: {shapely.is_valid_reason(geom)}")
-    parts = [_normalise(p) for p in (geom.geoms if isinstance(geom, MultiPolygon) else [geom])]
-    names, holes = [], 0
-    for p in parts:
-        names.append("outer")
-        for _ in p.interiors:
-            names.append(f"hole-{holes}")
-            holes += 1
-    return Domain(MultiPolygon(parts), tuple(names))
+            if Path(s).is_file():
+                return _read_path(Path(s))
+        except OSError:
+            pass
+    if s[0] in "{[":
+        return _read_json_text(s, "JSON text")
+    word = re.match(r"(?:SRID\s*=\s*\d+\s*;)?\s*([A-Za-z]+)", s)
+    if word and _wkt_type(word.group(1)):
+        return _parse_wkt(s, "WKT"), {}
+    if s.lower().endswith(_SUFFIXES) or "/" in s or "\\" in s:
+        raise FormatError(
+            f"file not found: {s!r} (looked for {Path(s).resolve()}); "
+            f"expected an existing {', '.join(_SUFFIXES)} file"
+        )
+    raise ParseError(
+        f"expected WKT (e.g. 'POLYGON ((0 0, 1 0, 0 1, 0 0))'), GeoJSON or a file path, got {s[:60]!r}"
+    )
+
+
+def _read_path(path: Path) -> tuple[BaseGeometry, dict]:
+    suffix = path.suffix.lower()
+    if suffix not in _SUFFIXES:
+        raise FormatError(f"{path}: expected a {', '.join(_SUFFIXES)} file, got suffix {suffix or 'none'!r}")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise FormatError(f"file not found: {str(path)!r} (looked for {path.resolve()})") from None
+    except UnicodeDecodeError as exc:
+        raise ParseError(f"{path}: expected UTF-8 text, got an undecodable byte at offset {exc.start}") from None
+    except OSError as exc:
+        raise FormatError(f"{path}: cannot be read ({exc.strerror})") from None
+    if suffix == ".wkt":
+        return _parse_wkt(text, str(path)), {}
+    return _read_json_text(text, str(path))
+
+
+def _read_json_text(text: str, source: str) -> tuple[BaseGeometry, dict]:
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ParseError(f"{source}: malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    if isinstance(data, list):
+        return _geometry_from_coordinates(data, f"{source}: coordinates"), {}
+    return _read_geojson(data, source)
+
+
+def _read_geojson(data, where: str) -> tuple[BaseGeometry, dict]:
+    if not isinstance(data, dict) or not isinstance(data.get("type"), str):
+        raise ParseError(f"{where}: expected a GeoJSON object with a 'type' member, got {_short(data)}")
+    kind = data["type"]
+    if kind == "FeatureCollection":
+        features = data.get("features")
+        if not isinstance(features, list):
+            raise ParseError(f"{where}.features: expected a list of features, got {_short(features)}")
+        if not features:
+            raise EmptyGeometryError(f"{where}: expected one feature, got an empty FeatureCollection")
+        if len(features) > 1:
+            raise InputError(
+                f"{where}: expected a FeatureCollection of exactly one feature, got {len(features)} "
+                f"features; mesh several features with the batch API (autoquad.batch)"
+            )
+        return _read_geojson(features[0], f"{where}.features[0]")
+    if kind == "Feature":
+        props = data.get("properties") or {}
+        if not isinstance(props, dict):
+            raise ParseError(f"{where}.properties: expected an object or null, got {_short(props)}")
+        geometry = data.get("geometry")
+        if geometry is None:
+            raise EmptyGeometryError(f"{where}.geometry: expected a Polygon or MultiPolygon, got null")
+        return _read_geojson(geometry, f"{where}.geometry")[0], dict(props)
+    if kind in _GEOJSON_GEOMETRIES:
+        raise GeometryTypeError(f"{where}: expected a Polygon or MultiPolygon, got a {kind}")
+    if kind not in ("Polygon", "MultiPolygon"):
+        raise ParseError(f"{where}.type: expected a GeoJSON type such as 'Polygon', got {kind!r}")
+    coords = data.get("coordinates")
+    depth = 3 if kind == "Polygon" else 4
+    if not isinstance(coords, (list, tuple)):
+        raise ParseError(f"{where}.coordinates: expected a list, got {_short(coords)}")
+    if coords and _depth(coords) != depth:
+        raise ParseError(
+            f"{where}.coordinates: expected a {kind}'s {depth}-level nested list "
+            f"({'rings' if depth == 3 else 'polygons of rings'} of [x, y]), got {_depth(coords)} levels"
+        )
+    return _geometry_from_coordinates(coords, f"{where}.coordinates", depth), {}
+
+
+def _depth(obj) -> int:
+    """Nesting depth of a coordinate list (2 for a vertex list), following first elements."""
+    depth = 0
+    while isinstance(obj, (list, tuple, np.ndarray)) and len(obj):
+        depth, obj = depth + 1, obj[0]
+    return depth
+
+
+def _geometry_from_coordinates(coords, where: str, depth: int | None = None) -> BaseGeometry:
+    """A (Multi)Polygon from a vertex list (depth 2), rings (depth 3) or polygons (depth 4)."""
+    depth = _depth(coords) if depth is None else depth
+    if len(coords) == 0:
+        return Polygon()
+    if depth == 2:
+        return _polygon([_ring_array(coords, where)])
+    if depth == 3:
+        return _polygon([_ring_array(r, f"{where}[{i}]") for i, r in enumerate(coords)])
+    if depth == 4:
+        return _multipolygon(
+            [_polygon([_ring_array(r, f"{where}[{p}][{i}]") for i, r in enumerate(poly)]) for p, poly in enumerate(coords)]
+        )
+    raise ParseError(
+        f"{where}: expected vertices [[x, y], ...], rings [[[x, y], ...], ...] or polygons of rings, "
+        f"got nesting depth {depth}"
+    )
+
+
+def _ring_array(ring, where: str) -> np.ndarray:
+    """(m, 2 or 3) float array of one ring's vertices; ParseError naming the bad vertex."""
+    try:
+        arr = np.asarray(ring, dtype=float)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.ndim != 2 or not 2 <= arr.shape[1] <= 4:
+        for i, v in enumerate(ring if isinstance(ring, (list, tuple, np.ndarray)) else [ring]):
+            try:
+                xy = np.asarray(v, dtype=float)
+            except (TypeError, ValueError):
+                xy = None
+            if xy is None or xy.ndim != 1 or not 2 <= len(xy) <= 4:
+                raise ParseError(f"{where}[{i}]: expected a vertex [x, y] of 2 to 4 numbers, got {_short(v)}")
+        raise ParseError(f"{where}: expected a list of vertices [x, y], got {_short(ring)}")
+    return arr[:, :3]
+
+
+def _polygon(rings: list[np.ndarray]) -> Polygon:
+    """Polygon from rings, dropping empty ones; rings of 1-2 vertices are padded so that
+    validation (not shapely) reports them."""
+    rings = [r if len(r) >= 3 else np.concatenate([r, r[-1:].repeat(3 - len(r), 0)]) for r in rings if len(r)]
+    if not rings:
+        return Polygon()
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return Polygon(rings[0], rings[1:])
+
+
+def _multipolygon(polys: list[Polygon]) -> MultiPolygon:
+    return MultiPolygon([p for p in polys if not p.is_empty])
+
+
+def _short(value) -> str:
+    text = json.dumps(value, default=str) if not isinstance(value, np.ndarray) else repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+# ---- WKT: a small recursive-descent reader for POLYGON / MULTIPOLYGON with positions
+
+_TOKEN = re.compile(r"\s*(?:([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)|([A-Za-z]+)|([(),;=])|(\S))")
+
+
+class _WKTReader:
+    def __init__(self, text: str, source: str):
+        self.text, self.source = text, source
+        self.tokens = []  # (kind, value, offset): kind in num / word / punct
+        pos = 0
+        while True:
+            m = _TOKEN.match(text, pos)
+            if not m or m.end() == pos:
+                break
+            pos = m.end()
+            if m.group(4):
+                self._fail(f"unexpected character {m.group(4)!r}", m.start(4))
+            kind = "num" if m.group(1) else "word" if m.group(2) else "punct"
+            value = m.group(1) or m.group(2) or m.group(3)
+            if kind == "word" and value.lower() in ("nan", "inf", "infinity"):
+                kind = "num"
+            self.tokens.append((kind, value, m.start(1) if m.group(1) else m.start(2) if m.group(2) else m.start(3)))
+        self.i = 0
+
+    def _fail(self, what: str, offset: int | None = None):
+        offset = len(self.text) if offset is None else offset
+        line = self.text.count("\n", 0, offset) + 1
+        column = offset - (self.text.rfind("\n", 0, offset) + 1) + 1
+        raise ParseError(f"{self.source}: malformed WKT at line {line}, column {column}: {what}")
+
+    def peek(self):
+        return self.tokens[self.i] if self.i < len(self.tokens) else ("end", "end of input", None)
+
+    def take(self, expected: str):
+        kind, value, offset = self.peek()
+        if value.upper() != expected:
+            self._fail(f"expected {expected!r}, got {value!r}", offset)
+        self.i += 1
+
+    def geometry(self) -> BaseGeometry:
+        kind, value, offset = self.peek()
+        if value.upper() == "SRID":
+            self.i += 1
+            self.take("=")
+            if self.peek()[0] != "num":
+                self._fail(f"expected an SRID number, got {self.peek()[1]!r}", self.peek()[2])
+            self.i += 1
+            self.take(";")
+            kind, value, offset = self.peek()
+        if kind != "word" or not _wkt_type(value):
+            self._fail(f"expected a geometry type such as POLYGON or MULTIPOLYGON, got {value!r}", offset)
+        name, dims = _wkt_type(value)
+        if name not in ("POLYGON", "MULTIPOLYGON"):
+            raise GeometryTypeError(f"{self.source}: expected a Polygon or MultiPolygon, got a {name} (WKT)")
+        self.i += 1
+        if not dims and self.peek()[1].upper() in ("Z", "M", "ZM"):
+            dims = self.peek()[1].upper()
+            self.i += 1
+        width = {"": (2, 3), "Z": (3,), "M": (3,), "ZM": (4,)}[dims]
+        def ring():
+            return self.nested(lambda: self.coordinate(width, dims))
+
+        if name == "POLYGON":
+            geom = _polygon(self.nested(ring))
+        else:
+            geom = _multipolygon([_polygon(rings) for rings in self.nested(lambda: self.nested(ring))])
+        if self.peek()[0] != "end":
+            self._fail(f"expected end of input after the geometry, got {self.peek()[1]!r}", self.peek()[2])
+        return geom
+
+    def nested(self, item) -> list:
+        """'EMPTY' -> [] or '(' item {',' item} ')' -> list of items (an array for coordinates)."""
+        if self.peek()[1].upper() == "EMPTY":
+            self.i += 1
+            return []
+        self.take("(")
+        items, starts = [item()], [self.peek()[2]]
+        while self.peek()[1] == ",":
+            self.i += 1
+            starts.append(self.peek()[2])
+            items.append(item())
+        self.take(")")
+        if not isinstance(items[0], tuple):
+            return items
+        odd = [k for k, c in enumerate(items) if len(c) != len(items[0])]
+        if odd:
+            self._fail(f"expected {len(items[0])} numbers per coordinate as before, got {len(items[odd[0]])}", starts[odd[0]])
+        return np.array(items)
+
+    def coordinate(self, width: tuple[int, ...], dims: str) -> tuple:
+        values, start = [], self.peek()[2]
+        while self.peek()[0] == "num":
+            values.append(float(self.tokens[self.i][1]))
+            self.i += 1
+        if len(values) > max(width):
+            self._fail(f"expected a coordinate of {' or '.join(map(str, width))} numbers, got {len(values)}", start)
+        if len(values) < min(width):
+            self._fail(
+                f"expected a coordinate of {' or '.join(map(str, width))} numbers, got {len(values)} "
+                f"before {self.peek()[1]!r}",
+                self.peek()[2],
+            )
+        return tuple(values[:2]) if dims == "M" else tuple(values[:3])
+
+
+def _parse_wkt(text: str, source: str) -> BaseGeometry:
+    return _WKTReader(text, source).geometry()
+
+
+# --------------------------------------------------------------------------------------------
+# validation and normalisation
+
+
+@dataclass
+class _Ring:
+    """One ring during validation. ``xy`` (k, 2) its current vertices; ``vertex_src`` / ``edge_src``
+    (k,) the index of each vertex / edge in the ring as given (``n_given`` edges)."""
+
+    index: int
+    part: int
+    hole: bool
+    xy: np.ndarray
+    n_given: int
+    vertex_src: np.ndarray
+    edge_src: np.ndarray
+    name: str = ""
+
+    @property
+    def label(self) -> str:
+        return f"ring {self.index} {self.name!r} ({'hole' if self.hole else 'shell'} of part {self.part})"
+
+    def edge(self, k: int) -> str:
+        s = int(self.edge_src[k])
+        return f"edge {s} (vertex {s} -> {(s + 1) % self.n_given})"
+
+
+def _pt(p) -> str:
+    return f"({p[0]:.12g}, {p[1]:.12g})"
+
+
+def _extent(xy: np.ndarray) -> float:
+    return float(np.max(xy.max(0) - xy.min(0)))
+
+
+def _parts(geom: BaseGeometry) -> list[Polygon]:
+    if isinstance(geom, Polygon):
+        return [] if geom.is_empty else [geom]
+    if isinstance(geom, MultiPolygon):
+        return [p for p in geom.geoms if not p.is_empty]
+    hint = ""
+    if geom.geom_type == "LinearRing":
+        hint = "; wrap a closed ring in shapely.Polygon(ring)"
+    elif geom.geom_type == "GeometryCollection":
+        hint = "; take the polygons out of the collection"
+    raise GeometryTypeError(f"expected a Polygon or MultiPolygon, got a {geom.geom_type}{hint}")
+
+
+def _extract_rings(parts: list[Polygon]) -> list[_Ring]:
+    rings = []
+    for p, poly in enumerate(parts):
+        for hole, ring in [(False, poly.exterior)] + [(True, r) for r in poly.interiors if not r.is_empty]:
+            coords = shapely.get_coordinates(ring, include_z=shapely.has_z(ring))[:-1]
+            if coords.shape[1] == 3 and np.ptp(coords[:, 2]) > 0:
+                warnings.warn(
+                    f"ring {len(rings)} has varying z ({coords[:, 2].min():g} to {coords[:, 2].max():g}); "
+                    f"z dropped, the polygon is meshed in its x-y projection",
+                    UserWarning,
+                    stacklevel=4,
+                )
+            n = len(coords)
+            rings.append(_Ring(len(rings), p, hole, coords[:, :2].copy(), n, np.arange(n), np.arange(n)))
+    return rings
+
+
+def _build(geom: BaseGeometry, properties: dict, check: bool) -> Domain:
+    if not isinstance(geom, BaseGeometry):
+        raise GeometryTypeError(f"expected a shapely Polygon or MultiPolygon, got {type(geom).__name__}")
+    parts = _parts(geom)
+    if not parts:
+        raise EmptyGeometryError(f"expected a polygon with at least one ring, got an empty {geom.geom_type}")
+    rings = _extract_rings(parts)
+    _name_rings(rings, properties.get("ring_names"))
+    for ring in rings:
+        if check:
+            _check_coordinates(ring)
+        _drop_duplicates(ring)
+        if check:
+            _check_ring_shape(ring)
+    if check:
+        _check_simple(rings)
+    for ring in rings:
+        _orient(ring)
+    edge_names = _edge_names(rings, properties.get("edge_names"))
+    polys = []
+    for p in range(len(parts)):
+        mine = [r.xy for r in rings if r.part == p]
+        polys.append(Polygon(mine[0], mine[1:]))
+    if check:
+        for p, poly in enumerate(polys):
+            _check_holes(poly, [r for r in rings if r.part == p])
+        _check_parts(polys)
+        _check_clearance(polys, rings)
+    return Domain(MultiPolygon(polys), tuple(r.name for r in rings), edge_names, properties)
+
+
+def _name_rings(rings: list[_Ring], names) -> None:
+    if names is None:
+        holes = 0
+        for ring in rings:
+            ring.name = f"hole-{holes}" if ring.hole else "outer"
+            holes += ring.hole
+        return
+    if not isinstance(names, (list, tuple)) or len(names) != len(rings):
+        got = f"{len(names)} names" if isinstance(names, (list, tuple)) else _short(names)
+        raise OptionError(f"properties.ring_names: expected a list of {len(rings)} names (one per ring), got {got}")
+    for ring, name in zip(rings, names):
+        if not isinstance(name, str):
+            raise OptionError(f"properties.ring_names[{ring.index}]: expected a string, got {_short(name)}")
+        ring.name = name
+
+
+def _edge_names(rings: list[_Ring], names) -> tuple:
+    """Per ring, the given edge names in normalised edge order (or None); () if none given."""
+    if names is None:
+        return ()
+    if not isinstance(names, (list, tuple)) or len(names) != len(rings):
+        got = f"{len(names)} entries" if isinstance(names, (list, tuple)) else _short(names)
+        raise OptionError(
+            f"properties.edge_names: expected a list of {len(rings)} entries (one per ring: a list "
+            f"of edge names or null), got {got}"
+        )
+    out = []
+    for ring, given in zip(rings, names):
+        where = f"properties.edge_names[{ring.index}] ({ring.label})"
+        if given is None:
+            out.append(None)
+            continue
+        if not isinstance(given, (list, tuple)) or len(given) != ring.n_given:
+            got = f"{len(given)} names" if isinstance(given, (list, tuple)) else _short(given)
+            raise OptionError(f"{where}: expected {ring.n_given} names, one per edge as given, got {got}")
+        bad = [i for i, s in enumerate(given) if not isinstance(s, str)]
+        if bad:
+            raise OptionError(f"{where}[{bad[0]}]: expected a string, got {_short(given[bad[0]])}")
+        out.append(tuple(given[s] for s in ring.edge_src))
+    return tuple(out)
+
+
+def _check_coordinates(ring: _Ring) -> None:
+    bad = ~np.isfinite(ring.xy).all(1)
+    kind = "finite coordinates"
+    if not bad.any():
+        bad = (np.abs(ring.xy) > MAX_COORDINATE).any(1)
+        kind = f"coordinates within +-{MAX_COORDINATE:g}"
+    if bad.any():
+        v = int(np.flatnonzero(bad)[0])
+        raise NonFiniteError(
+            f"{ring.label}, vertex {v}: expected {kind}, got {_pt(ring.xy[v])} "
+            f"({int(bad.sum())} of the ring's {len(bad)} vertices are so)"
+        )
+
+
+def _drop_duplicates(ring: _Ring) -> None:
+    """Remove consecutive duplicate vertices (cyclically); edge s survives iff it has length > 0."""
+    keep = (ring.xy != np.roll(ring.xy, -1, axis=0)).any(1)
+    if keep.any():
+        ring.xy, ring.vertex_src, ring.edge_src = ring.xy[keep], ring.vertex_src[keep], ring.edge_src[keep]
+    else:
+        ring.xy, ring.vertex_src, ring.edge_src = ring.xy[:1], ring.vertex_src[:1], ring.edge_src[:0]
+
+
+def _check_ring_shape(ring: _Ring) -> None:
+    distinct = np.unique(ring.xy, axis=0)
+    if len(distinct) < 3:
+        shown = ", ".join(_pt(p) for p in distinct)
+        raise TooFewVerticesError(
+            f"{ring.label}: expected at least 3 distinct vertices, got {len(distinct)}: {shown}"
+        )
+    hull = shapely.convex_hull(shapely.multipoints(distinct)).area
+    size = _extent(distinct)
+    if hull <= REL_TOL * size**2:
+        raise ZeroAreaError(
+            f"{ring.label}: expected a ring enclosing an area, got {len(ring.xy)} vertices on one line "
+            f"from {_pt(distinct[0])} to {_pt(distinct[-1])} (convex hull area {hull:.3g})"
+        )
+
+
+def _check_simple(rings: list[_Ring]) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        reasons = shapely.is_valid_reason([Polygon(r.xy) for r in rings])
+    for ring, reason in zip(rings, reasons):
+        if reason == "Valid Geometry":
+            continue
+        m = re.search(r"\[([^ \]]+) ([^ \]]+)", reason)
+        point = (float(m.group(1)), float(m.group(2))) if m else tuple(ring.xy[0])
+        verb = "touches" if reason.startswith("Ring Self") else "crosses"
+        raise SelfIntersectionError(
+            f"{ring.label}: expected a simple ring, got one that {verb} itself at {_pt(point)}, "
+            f"on {_features_at(ring, np.array(point))}",
+            point,
+        )
+
+
+def _features_at(ring: _Ring, point: np.ndarray) -> str:
+    """The vertices and edges of ``ring`` through ``point``, in the user's numbering."""
+    xy = ring.xy
+    tol = 1e-9 * max(_extent(xy), 1e-300)
+    a, b = xy, np.roll(xy, -1, axis=0)
+    d = b - a
+    t = np.clip(((point - a) * d).sum(1) / np.maximum((d * d).sum(1), 1e-300), 0, 1)
+    edge_dist = np.hypot(*(a + t[:, None] * d - point).T)
+    vertex_near = np.hypot(*(xy - point).T) <= tol
+    edge_near = (edge_dist <= tol) & ~vertex_near & ~np.roll(vertex_near, -1)
+    if not vertex_near.any() and not edge_near.any():
+        edge_near[np.argsort(edge_dist)[:2]] = True
+    vertices = [str(int(ring.vertex_src[k])) for k in np.flatnonzero(vertex_near)]
+    edges = [ring.edge(k)[5:] for k in np.flatnonzero(edge_near)]
+    items = [f"vert{'ices' if len(vertices) > 1 else 'ex'} {' and '.join(vertices)}"] if vertices else []
+    items += [f"edge{'s' if len(edges) > 1 else ''} {' and '.join(edges)}"] if edges else []
+    return " and ".join(items)
+
+
+def _signed_area(xy: np.ndarray) -> float:
+    rel = xy - xy[0]
+    return 0.5 * float(np.sum(rel[:, 0] * np.roll(rel[:, 1], -1) - np.roll(rel[:, 0], -1) * rel[:, 1]))
+
+
+def _orient(ring: _Ring) -> None:
+    """Shells counter-clockwise, holes clockwise; a reversed ring keeps its first vertex."""
+    if len(ring.xy) < 3 or (_signed_area(ring.xy) > 0) != ring.hole:
+        return
+    k = len(ring.xy)
+    vertex = (-np.arange(k)) % k
+    edge = (-np.arange(k) - 1) % k
+    ring.xy, ring.vertex_src, ring.edge_src = ring.xy[vertex], ring.vertex_src[vertex], ring.edge_src[edge]
+
+
+def _contact(a: BaseGeometry, b: BaseGeometry) -> str:
+    """Where the boundaries of a and b meet, in words."""
+    touch = shapely.intersection(a.boundary, b.boundary)
+    if touch.is_empty:
+        return ""
+    if touch.geom_type in ("Point", "MultiPoint"):
+        pts = shapely.get_coordinates(touch)
+        more = f" and {len(pts) - 1} more points" if len(pts) > 1 else ""
+        return f"at {_pt(pts[0])}{more}"
+    pts = shapely.get_coordinates(touch)
+    return f"along a boundary line from {_pt(pts[0])} to {_pt(pts[-1])}"
+
+
+def _point_of(a: BaseGeometry, b: BaseGeometry) -> tuple[float, float] | None:
+    touch = shapely.intersection(a.boundary, b.boundary)
+    if touch.is_empty:
+        touch = shapely.intersection(a, b)
+    return None if touch.is_empty else tuple(shapely.get_coordinates(touch)[0])
+
+
+def _check_holes(poly: Polygon, rings: list[_Ring]) -> None:
+    """Every hole strictly inside its shell, and holes pairwise disjoint (not even touching)."""
+    shell, holes = rings[0], rings[1:]
+    if not holes:
+        return
+    outer = Polygon(poly.exterior)
+    hole_polys = np.array([Polygon(r.xy) for r in holes])
+    for ring, hp, rel in zip(holes, hole_polys, shapely.relate(hole_polys, outer)):
+        if rel[0] == "F":
+            where = _contact(hp, outer)
+            raise HoleError(
+                f"{ring.label}: expected a hole inside its shell ({shell.label}), got one lying "
+                f"outside it" + (f", touching it {where}" if where else "")
+            )
+        if rel[2] != "F":
+            where = _contact(hp, outer) or "everywhere: the hole encloses the shell"
+            raise HoleError(
+                f"{ring.label}: expected a hole inside its shell ({shell.label}), got one crossing "
+                f"the shell {where}"
+            )
+        if rel[4] != "F":
+            raise HoleError(
+                f"{ring.label}: expected a hole strictly inside its shell ({shell.label}), got one "
+                f"touching the shell {_contact(hp, outer)}; move it inside or cut the shell along it"
+            )
+    i, j = shapely.STRtree(hole_polys).query(hole_polys, predicate="intersects")
+    pairs = sorted((a, b) for a, b in zip(i.tolist(), j.tolist()) if a < b)
+    if pairs:
+        a, b = pairs[0]
+        ha, hb, rel = hole_polys[a], hole_polys[b], shapely.relate(hole_polys[a], hole_polys[b])
+        if rel[0] != "F":
+            inside = " (one lies inside the other)" if ha.contains(hb) or hb.contains(ha) else ""
+            got = f"overlapping{inside}" + (f", boundaries meeting {_contact(ha, hb)}" if _contact(ha, hb) else "")
+        else:
+            got = f"touching {_contact(ha, hb)}"
+        raise HoleError(f"{holes[a].label} and {holes[b].label}: expected disjoint holes, got them {got}")
+
+
+def _check_parts(polys: list[Polygon]) -> None:
+    """Parts may meet at isolated points only: no overlap, no shared boundary segment."""
+    if len(polys) < 2:
+        return
+    arr = np.array(polys)
+    i, j = shapely.STRtree(arr).query(arr, predicate="intersects")
+    for a, b in sorted((a, b) for a, b in zip(i.tolist(), j.tolist()) if a < b):
+        rel = shapely.relate(arr[a], arr[b])
+        if rel[0] != "F":
+            got = "overlapping" + (" (one inside the other)" if arr[a].covers(arr[b]) or arr[b].covers(arr[a]) else "")
+        elif rel[4] == "1":
+            got = f"sharing a boundary segment {_contact(arr[a], arr[b])}; merge them into one polygon"
+        else:
+            continue
+        raise SelfIntersectionError(
+            f"parts {a} and {b}: expected parts meeting at isolated points at most, got them {got}",
+            _point_of(arr[a], arr[b]),
+        )
+
+
+def _check_clearance(polys: list[Polygon], rings: list[_Ring]) -> None:
+    """No vertex within REL_TOL * L of another vertex or of an edge it is not on, per part;
+    no two parts closer than that unless they touch."""
+    arr = np.array(polys)
+    sizes = np.array([_extent(shapely.get_coordinates(p)) for p in polys])
+    clearance = shapely.minimum_clearance(arr)
+    bad = np.flatnonzero(clearance < REL_TOL * sizes)
+    if bad.size:
+        p = int(bad[0])
+        mine = [r for r in rings if r.part == p]
+        ends = shapely.get_coordinates(shapely.minimum_clearance_line(arr[p]))
+        ring, k, _ = min((_nearest_vertex(mine, end) for end in ends), key=lambda found: found[2])
+        point = ring.xy[k]
+        near = _nearest_vertex(mine, point, exclude=(ring, k))
+        if near[2] < REL_TOL * sizes[p]:
+            other = f"{near[2]:.3g} from vertex {int(near[0].vertex_src[near[1]])} of {near[0].label}"
+        else:
+            edge_point = ends[1] if np.array_equal(ends[0], point) else ends[0]
+            other = f"{clearance[p]:.3g} from {_nearest_edge(mine, edge_point)}"
+        raise SliverError(
+            f"part {p}: expected vertices at least {REL_TOL:g} x the part's extent "
+            f"({REL_TOL * sizes[p]:.3g}) from other vertices and edges, got vertex "
+            f"{int(ring.vertex_src[k])} of {ring.label} at {_pt(point)} only {other} "
+            f"(a sliver or near-duplicate vertex the triangulator cannot resolve)",
+            tuple(point),
+        )
+    if len(polys) > 1:
+        tol = REL_TOL * float(sizes.max())
+        i, j = shapely.STRtree(arr).query(arr, predicate="dwithin", distance=tol)
+        near = [(a, b) for a, b in zip(i.tolist(), j.tolist()) if a < b and not arr[a].intersects(arr[b])]
+        if near:
+            a, b = sorted(near)[0]
+            pa, pb = shapely.get_coordinates(shapely.shortest_line(arr[a], arr[b]))
+            raise SliverError(
+                f"parts {a} and {b}: expected parts that touch or stay at least {tol:.3g} apart, got "
+                f"them {shapely.distance(arr[a], arr[b]):.3g} apart near {_pt(pa)}",
+                tuple(pa),
+            )
+
+
+def _nearest_vertex(rings: list[_Ring], point: np.ndarray, exclude=None) -> tuple[_Ring, int, float]:
+    """(ring, vertex index in ring.xy, distance) of the vertex nearest to ``point``, other than
+    ``exclude`` = (ring, index)."""
+    found = []
+    for r in rings:
+        dist = np.hypot(*(r.xy - point).T)
+        if exclude is not None and exclude[0] is r:
+            dist[exclude[1]] = np.inf
+        k = int(np.argmin(dist))
+        found.append((r, k, float(dist[k])))
+    return min(found, key=lambda f: f[2])
+
+
+def _nearest_edge(rings: list[_Ring], point: np.ndarray) -> str:
+    best = None
+    for r in rings:
+        a, d = r.xy, np.roll(r.xy, -1, axis=0) - r.xy
+        t = np.clip(((point - a) * d).sum(1) / (d * d).sum(1), 0, 1)
+        dist = np.hypot(*(a + t[:, None] * d - point).T)
+        k = int(np.argmin(dist))
+        if best is None or dist[k] < best[0]:
+            best = (dist[k], r, k)
+    return f"{best[1].edge(best[2])} of {best[1].label}"
