@@ -167,22 +167,22 @@ def _read_string(text: str) -> tuple[BaseGeometry, dict]:
     s = text.strip()
     if not s:
         raise EmptyGeometryError("expected WKT, GeoJSON or a file path, got an empty string")
-    if len(s) < 4096 and "\n" not in s and "(" not in s and "{" not in s:
+    if len(s) < 4096 and not any(c in s for c in "\n({"):  # could be a path
         try:
             if Path(s).is_file():
                 return _read_path(Path(s))
         except OSError:
             pass
+        if s.lower().endswith(_SUFFIXES) or "/" in s or "\\" in s:
+            raise FormatError(
+                f"file not found: {s!r} (looked for {Path(s).resolve()}); "
+                f"expected an existing {', '.join(_SUFFIXES)} file"
+            )
     if s[0] in "{[":
         return _read_json_text(s, "JSON text")
     word = re.match(r"(?:SRID\s*=\s*\d+\s*;)?\s*([A-Za-z]+)", s)
     if word and _wkt_type(word.group(1)):
         return _parse_wkt(s, "WKT"), {}
-    if s.lower().endswith(_SUFFIXES) or "/" in s or "\\" in s:
-        raise FormatError(
-            f"file not found: {s!r} (looked for {Path(s).resolve()}); "
-            f"expected an existing {', '.join(_SUFFIXES)} file"
-        )
     raise ParseError(
         f"expected WKT (e.g. 'POLYGON ((0 0, 1 0, 0 1, 0 0))'), GeoJSON or a file path, got {s[:60]!r}"
     )
@@ -273,9 +273,8 @@ def _geometry_from_coordinates(coords, where: str, depth: int | None = None) -> 
     if depth == 3:
         return _polygon([_ring_array(r, f"{where}[{i}]") for i, r in enumerate(coords)])
     if depth == 4:
-        return _multipolygon(
-            [_polygon([_ring_array(r, f"{where}[{p}][{i}]") for i, r in enumerate(poly)]) for p, poly in enumerate(coords)]
-        )
+        polys = [[_ring_array(r, f"{where}[{p}][{i}]") for i, r in enumerate(poly)] for p, poly in enumerate(coords)]
+        return _multipolygon([_polygon(rings) for rings in polys])
     raise ParseError(
         f"{where}: expected vertices [[x, y], ...], rings [[[x, y], ...], ...] or polygons of rings, "
         f"got nesting depth {depth}"
@@ -379,9 +378,7 @@ class _WKTReader:
             dims = self.peek()[1].upper()
             self.i += 1
         width = {"": (2, 3), "Z": (3,), "M": (3,), "ZM": (4,)}[dims]
-        def ring():
-            return self.nested(lambda: self.coordinate(width, dims))
-
+        ring = lambda: self.nested(lambda: self.coordinate(width, dims))  # noqa: E731
         if name == "POLYGON":
             geom = _polygon(self.nested(ring))
         else:
@@ -396,9 +393,9 @@ class _WKTReader:
             self.i += 1
             return []
         self.take("(")
-        items, starts = [item()], [self.peek()[2]]
-        while self.peek()[1] == ",":
-            self.i += 1
+        items, starts = [], []
+        while not items or self.peek()[1] == ",":
+            self.i += bool(items)
             starts.append(self.peek()[2])
             items.append(item())
         self.take(")")
@@ -406,7 +403,8 @@ class _WKTReader:
             return items
         odd = [k for k, c in enumerate(items) if len(c) != len(items[0])]
         if odd:
-            self._fail(f"expected {len(items[0])} numbers per coordinate as before, got {len(items[odd[0]])}", starts[odd[0]])
+            k = odd[0]
+            self._fail(f"expected {len(items[0])} numbers per coordinate as before, got {len(items[k])}", starts[k])
         return np.array(items)
 
     def coordinate(self, width: tuple[int, ...], dims: str) -> tuple:
@@ -513,15 +511,15 @@ def _build(geom: BaseGeometry, properties: dict, check: bool) -> Domain:
     for ring in rings:
         _orient(ring)
     edge_names = _edge_names(rings, properties.get("edge_names"))
-    polys = []
-    for p in range(len(parts)):
-        mine = [r.xy for r in rings if r.part == p]
-        polys.append(Polygon(mine[0], mine[1:]))
+    by_part = [[] for _ in parts]
+    for ring in rings:
+        by_part[ring.part].append(ring)
+    polys = [Polygon(mine[0].xy, [r.xy for r in mine[1:]]) for mine in by_part]
     if check:
-        for p, poly in enumerate(polys):
-            _check_holes(poly, [r for r in rings if r.part == p])
+        for poly, mine in zip(polys, by_part):
+            _check_holes(poly, mine)
         _check_parts(polys)
-        _check_clearance(polys, rings)
+        _check_clearance(polys, by_part)
     return Domain(MultiPolygon(polys), tuple(r.name for r in rings), edge_names, properties)
 
 
@@ -724,7 +722,8 @@ def _check_parts(polys: list[Polygon]) -> None:
     for a, b in sorted((a, b) for a, b in zip(i.tolist(), j.tolist()) if a < b):
         rel = shapely.relate(arr[a], arr[b])
         if rel[0] != "F":
-            got = "overlapping" + (" (one inside the other)" if arr[a].covers(arr[b]) or arr[b].covers(arr[a]) else "")
+            nested = arr[a].covers(arr[b]) or arr[b].covers(arr[a])
+            got = "overlapping" + (" (one inside the other)" if nested else "")
         elif rel[4] == "1":
             got = f"sharing a boundary segment {_contact(arr[a], arr[b])}; merge them into one polygon"
         else:
@@ -735,7 +734,7 @@ def _check_parts(polys: list[Polygon]) -> None:
         )
 
 
-def _check_clearance(polys: list[Polygon], rings: list[_Ring]) -> None:
+def _check_clearance(polys: list[Polygon], by_part: list[list[_Ring]]) -> None:
     """No vertex within REL_TOL * L of another vertex or of an edge it is not on, per part;
     no two parts closer than that unless they touch."""
     arr = np.array(polys)
@@ -744,7 +743,7 @@ def _check_clearance(polys: list[Polygon], rings: list[_Ring]) -> None:
     bad = np.flatnonzero(clearance < REL_TOL * sizes)
     if bad.size:
         p = int(bad[0])
-        mine = [r for r in rings if r.part == p]
+        mine = by_part[p]
         ends = shapely.get_coordinates(shapely.minimum_clearance_line(arr[p]))
         ring, k, _ = min((_nearest_vertex(mine, end) for end in ends), key=lambda found: found[2])
         point = ring.xy[k]

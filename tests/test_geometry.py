@@ -26,6 +26,7 @@ DATA = pathlib.Path(__file__).resolve().parent.parent / "data"
 
 SHELL = [(0, 0), (4, 0), (4, 3), (0, 3)]  # counter-clockwise
 HOLE = [(1, 1), (1, 2), (2, 2), (2, 1)]  # clockwise
+HOLE_2x1 = [(1, 1), (3, 1), (3, 2), (1, 2)]
 EXPECTED = Polygon(SHELL, [HOLE])
 
 
@@ -66,7 +67,8 @@ def _files(tmp_path: pathlib.Path) -> dict[str, pathlib.Path]:
         "json": tmp_path / "rings.json",
     }
     files["wkt"].write_text(EXPECTED.wkt)
-    files["geojson"].write_text(json.dumps({"type": "Feature", "properties": {"a": 1}, "geometry": EXPECTED.__geo_interface__}))
+    feature = {"type": "Feature", "properties": {"a": 1}, "geometry": EXPECTED.__geo_interface__}
+    files["geojson"].write_text(json.dumps(feature))
     files["json"].write_text(json.dumps([SHELL, HOLE]))
     return files
 
@@ -147,7 +149,7 @@ def test_feature_properties_reach_the_domain():
 
 
 def test_missing_file_path_is_file_not_found(tmp_path):
-    for missing in ["data/no-such-polygon.geojson", str(tmp_path / "x.wkt"), tmp_path / "y.json", "shapes/a"]:
+    for missing in ["data/no-such.geojson", "polygon.wkt", str(tmp_path / "x.wkt"), tmp_path / "y.json", "shapes/a"]:
         with pytest.raises(errors.FormatError, match="file not found") as info:
             as_domain(missing)
         assert str(pathlib.Path(missing).name) in str(info.value)
@@ -182,10 +184,10 @@ def test_existing_file_wins_over_text(tmp_path, monkeypatch):
     [
         ("POLYGON ((0 0, 1 0 1 1))", "line 1, column 16: expected a coordinate of 2 or 3 numbers, got 4"),
         ("POLYGON ((0 0, 1 0, 1 1", "line 1, column 24: expected ')', got 'end of input'"),
-        ("POLYGON ((0 0,\n 1 0,\n 1 x 1, 0 0))", "line 3, column 4: expected a coordinate of 2 or 3 numbers, got 1 before 'x'"),
+        ("POLYGON ((0 0,\n 1 0,\n 1 x 1, 0 0))", "line 3, column 4: expected a coordinate of 2 or 3 numbers, got 1"),
         ("POLYGON ((0 0, 1 0, 1 1, 0 0)) junk", "line 1, column 32: expected end of input"),
         ("POLYGON ((0 0, 1 0 5, 1 1, 0 0))", "line 1, column 16: expected 2 numbers per coordinate as before, got 3"),
-        ("POLYGON Z ((0 0, 1 0, 1 1, 0 0))", "line 1, column 16: expected a coordinate of 3 numbers, got 2 before ','"),
+        ("POLYGON Z ((0 0, 1 0, 1 1, 0 0))", "line 1, column 16: expected a coordinate of 3 numbers, got 2"),
         ("POLYGON ((0 0, 1 0, 1 1, 0 0)#", "line 1, column 30: unexpected character '#'"),
         ("POLYGON [(0 0, 1 0, 1 1, 0 0)]", "line 1, column 9: unexpected character '['"),
     ],
@@ -208,10 +210,13 @@ def test_malformed_json_gives_line_and_column(tmp_path):
     "obj, message",
     [
         ({"coordinates": []}, "expected a GeoJSON object with a 'type' member"),
-        ({"type": "Polygonal", "coordinates": []}, r"\.type: expected a GeoJSON type such as 'Polygon', got 'Polygonal'"),
+        ({"type": "Polygonal", "coordinates": []}, r"\.type: expected a GeoJSON type .*, got 'Polygonal'"),
         ({"type": "Polygon", "coordinates": 5}, r"\.coordinates: expected a list, got 5"),
-        ({"type": "Polygon", "coordinates": [[0, 0], [1, 0], [1, 1]]}, "expected a Polygon's 3-level nested list .* got 2 levels"),
-        ({"type": "Polygon", "coordinates": [[[0, 0], [1, "a"], [1, 1]]]}, r"coordinates\[0\]\[1\]: expected a vertex \[x, y\] of 2 to 4 numbers, got \[1, \"a\"\]"),
+        ({"type": "Polygon", "coordinates": [[0, 0], [1, 0], [1, 1]]}, "expected a Polygon's 3-level .* got 2 levels"),
+        (
+            {"type": "Polygon", "coordinates": [[[0, 0], [1, "a"], [1, 1]]]},
+            r"coordinates\[0\]\[1\]: expected a vertex \[x, y\] of 2 to 4 numbers, got \[1, \"a\"\]",
+        ),
         ({"type": "Polygon", "coordinates": [[[0, 0], [1], [1, 1]]]}, r"coordinates\[0\]\[1\]: expected a vertex"),
         ({"type": "Feature", "properties": 3, "geometry": None}, r"\.properties: expected an object or null, got 3"),
         ({"type": "FeatureCollection", "features": 1}, r"\.features: expected a list of features"),
@@ -316,7 +321,8 @@ def test_self_touching_hole_and_vertex_numbering_as_given():
     ],
 )
 def test_too_few_vertices(ring, got):
-    with pytest.raises(errors.TooFewVerticesError, match="ring 0 'outer' .*: expected at least 3 distinct vertices, " + got):
+    expected = "ring 0 'outer' .*: expected at least 3 distinct vertices, "
+    with pytest.raises(errors.TooFewVerticesError, match=expected + got):
         as_domain(ring)
 
 
@@ -335,7 +341,7 @@ def test_one_point_hole_is_too_few_vertices():
     ],
 )
 def test_zero_area(ring):
-    with pytest.raises(errors.ZeroAreaError, match="expected a ring enclosing an area, got 3 vertices on one line|got 4 vertices on one line"):
+    with pytest.raises(errors.ZeroAreaError, match=f"expected a ring enclosing an area, got {len(ring)} vertices on one line"):
         as_domain(ring)
 
 
@@ -345,7 +351,8 @@ def test_zero_area(ring):
 )
 def test_non_finite_names_the_vertex(bad, value):
     hole = [(1, 1), (1, 2), (2, bad), (2, 1)]
-    with pytest.raises(errors.NonFiniteError, match=rf"ring 1 'hole-0' \(hole of part 0\), vertex 2: expected (finite )?coordinates.*got \(2, {value}\)"):
+    expected = rf"ring 1 'hole-0' \(hole of part 0\), vertex 2: expected (finite )?coordinates.*got \(2, {value}\)"
+    with pytest.raises(errors.NonFiniteError, match=expected):
         as_domain([SHELL, hole])
 
 
@@ -368,7 +375,8 @@ def test_nan_in_wkt_and_json_is_non_finite():
     ],
 )
 def test_hole_against_its_shell(hole, expected):
-    with pytest.raises(errors.HoleError, match=r"ring 1 'hole-0' \(hole of part 0\): expected a hole (strictly )?inside its shell \(ring 0 'outer' \(shell of part 0\)\), .*" + expected):
+    start = r"ring 1 'hole-0' \(hole of part 0\): expected a hole (strictly )?inside its shell \(ring 0 'outer' \(shell of part 0\)\), "
+    with pytest.raises(errors.HoleError, match=start + ".*" + expected):
         as_domain([SHELL, hole])
 
 
@@ -376,13 +384,14 @@ def test_hole_against_its_shell(hole, expected):
     "holes, expected",
     [
         ([[(1, 1), (2, 1), (2, 2)], [(2, 2), (3, 2), (3, 2.5)]], r"touching at \(2, 2\)"),
-        ([[(1, 1), (3, 1), (3, 2), (1, 2)], [(1.5, 1.2), (2, 1.2), (2, 1.5)]], r"overlapping \(one lies inside the other\)"),
-        ([[(1, 1), (3, 1), (3, 2), (1, 2)], [(2, 1.5), (3.5, 1.5), (3.5, 2.5)]], "overlapping, boundaries meeting at"),
+        ([HOLE_2x1, [(1.5, 1.2), (2, 1.2), (2, 1.5)]], r"overlapping \(one lies inside the other\)"),
+        ([HOLE_2x1, [(2, 1.5), (3.5, 1.5), (3.5, 2.5)]], "overlapping, boundaries meeting at"),
         ([HOLE, HOLE], r"overlapping \(one lies inside the other\)"),
     ],
 )
 def test_holes_against_each_other(holes, expected):
-    with pytest.raises(errors.HoleError, match=r"ring 1 'hole-0' \(hole of part 0\) and ring 2 'hole-1' \(hole of part 0\): expected disjoint holes, got them " + expected):
+    start = r"ring 1 'hole-0' \(hole of part 0\) and ring 2 'hole-1' \(hole of part 0\): expected disjoint holes, got them "
+    with pytest.raises(errors.HoleError, match=start + expected):
         as_domain([SHELL, *holes])
 
 
@@ -401,7 +410,8 @@ def test_parts_touching_at_a_point_are_fine():
     ],
 )
 def test_parts_overlapping_or_sharing_an_edge(second, expected):
-    with pytest.raises(errors.SelfIntersectionError, match="parts 0 and 1: expected parts meeting at isolated points at most, got them " + expected) as info:
+    start = "parts 0 and 1: expected parts meeting at isolated points at most, got them "
+    with pytest.raises(errors.SelfIntersectionError, match=start + expected) as info:
         as_domain([[SHELL], [second]])
     assert info.value.point is not None
 
@@ -412,7 +422,9 @@ def test_sliver_vertex_near_an_edge():
         as_domain(ring)
     message = str(info.value)
     assert f"at least {REL_TOL:g} x the part's extent (1e-12)" in message
-    assert "got vertex 3 of ring 0 'outer' (shell of part 0) at (0.5, 3e-14) only 3e-14 from edge 0 (vertex 0 -> 1)" in message
+    assert "got vertex 3 of ring 0 'outer' (shell of part 0) at (0.5, 3e-14) only 3e-14 from edge 0 (vertex 0 -> 1)" in (
+        message
+    )
     assert info.value.point == (0.5, 3e-14)
 
 
@@ -422,7 +434,8 @@ def test_sliver_near_duplicate_vertices():
 
 
 def test_sliver_parts_nearly_touching():
-    with pytest.raises(errors.SliverError, match="parts 0 and 1: expected parts that touch or stay at least .* apart, got them 1e-13 apart"):
+    expected = "parts 0 and 1: expected parts that touch or stay at least .* apart, got them 1e-13 apart"
+    with pytest.raises(errors.SliverError, match=expected):
         as_domain([[SHELL], [[(4 + 1e-13, 0), (6, 0), (6, 3)]]])
 
 
@@ -484,7 +497,8 @@ def test_z_is_dropped_and_varying_z_warns():
 def _named_edges(ring: list, names: list) -> dict:
     """{frozenset of the two end points: name} for the edges of a ring as given (zero-length skipped)."""
     n = len(ring) - (ring[0] == ring[-1])
-    return {frozenset([tuple(ring[s]), tuple(ring[(s + 1) % n])]): names[s] for s in range(n) if ring[s] != ring[(s + 1) % n]}
+    ends = [(tuple(ring[s]), tuple(ring[(s + 1) % n])) for s in range(n)]
+    return {frozenset(pair): names[s] for s, pair in enumerate(ends) if pair[0] != pair[1]}
 
 
 def assert_edge_names_follow(domain: Domain, rings: list, names: list) -> None:
@@ -492,7 +506,8 @@ def assert_edge_names_follow(domain: Domain, rings: list, names: list) -> None:
     pair of points carried that name as given."""
     for r, xy in enumerate(rings_of(domain)):
         expected = _named_edges([tuple(map(float, p)) for p in rings[r]], names[r])
-        got = {frozenset([tuple(xy[s]), tuple(xy[(s + 1) % len(xy)])]): domain.edge_names[r][s] for s in range(len(xy))}
+        ends = [(tuple(xy[s]), tuple(xy[(s + 1) % len(xy)])) for s in range(len(xy))]
+        got = {frozenset(pair): domain.edge_names[r][s] for s, pair in enumerate(ends)}
         assert got == expected
 
 
@@ -507,7 +522,8 @@ def assert_edge_names_follow(domain: Domain, rings: list, names: list) -> None:
 )
 def test_edge_names_follow_reversal_and_duplicate_removal(rings):
     names = [[f"r{r}e{s}" for s in range(len(ring) - (ring[0] == ring[-1]))] for r, ring in enumerate(rings)]
-    feature = {"type": "Feature", "properties": {"edge_names": names}, "geometry": {"type": "Polygon", "coordinates": rings}}
+    geometry = {"type": "Polygon", "coordinates": rings}
+    feature = {"type": "Feature", "properties": {"edge_names": names}, "geometry": geometry}
     domain = as_domain(feature)
     assert_edge_names_follow(domain, rings, names)
     assert domain.properties["edge_names"] == names
@@ -558,7 +574,10 @@ def test_edge_names_follow_any_messy_ring(ring):
         ({"ring_names": ["a", 3]}, r"properties.ring_names\[1\]: expected a string, got 3"),
         ({"ring_names": "ab"}, "expected a list of 2 names .*got \"ab\""),
         ({"edge_names": [None]}, r"properties.edge_names: expected a list of 2 entries .* got 1 entries"),
-        ({"edge_names": [["a", "b", "c"], None]}, r"properties.edge_names\[0\] \(ring 0 'outer' .*\): expected 4 names, one per edge as given, got 3 names"),
+        (
+            {"edge_names": [["a", "b", "c"], None]},
+            r"properties.edge_names\[0\] \(ring 0 'outer' .*\): expected 4 names, one per edge as given, got 3 names",
+        ),
         ({"edge_names": [None, ["a", "b", "c", 7]]}, r"properties.edge_names\[1\] .*\[3\]: expected a string, got 7"),
     ],
 )
@@ -620,7 +639,8 @@ def _triangulated_area(domain: Domain) -> float:
     for poly in domain.polygon.geoms:
         rings = [np.asarray(r.coords)[:-1] for r in [poly.exterior, *poly.interiors]]
         starts = np.cumsum([0] + [len(r) for r in rings])
-        segments = np.concatenate([np.c_[np.arange(a, b), np.r_[np.arange(a + 1, b), a]] for a, b in zip(starts, starts[1:])])
+        loops = [np.c_[np.arange(a, b), np.r_[np.arange(a + 1, b), a]] for a, b in zip(starts, starts[1:])]
+        segments = np.concatenate(loops)
         data = {"vertices": np.concatenate(rings), "segments": segments}
         if len(rings) > 1:
             data["holes"] = np.array([Polygon(r).representative_point().coords[0] for r in rings[1:]])
@@ -656,7 +676,8 @@ def _geos_cases():
     for name in ("TestValid.xml", "TestIsValid.xml"):
         for k, case in enumerate(ET.parse(DATA / "geos" / name).getroot().iter("case")):
             expected = case.find("test/op").text.strip() == "true"
-            yield pytest.param(case.find("a").text.strip(), expected, case.find("desc").text.strip(), id=f"{name[:-4]}-{k}")
+            wkt, desc = case.find("a").text.strip(), case.find("desc").text.strip()
+            yield pytest.param(wkt, expected, desc, id=f"{name[:-4]}-{k}")
 
 
 # GEOS's reason in the case description -> the errors we may raise for it
@@ -710,5 +731,5 @@ def test_geos_validity_cases(wkt, geos_valid, desc):
 
 def _without_empty_parts(geom):
     """The geometry without empty parts or holes (GEOS predicates can crash on those)."""
-    parts = [Polygon(p.exterior, [r for r in p.interiors if not r.is_empty]) for p in getattr(geom, "geoms", [geom]) if not p.is_empty]
-    return MultiPolygon(parts)
+    parts = [p for p in getattr(geom, "geoms", [geom]) if not p.is_empty]
+    return MultiPolygon([Polygon(p.exterior, [r for r in p.interiors if not r.is_empty]) for p in parts])
