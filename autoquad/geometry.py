@@ -17,7 +17,8 @@ A string naming an existing file is a path; otherwise it is read as JSON or WKT.
 - refused, each with its error from :mod:`autoquad.errors` saying what was expected, what was
   found and where (ring r = r-th ring in ring order, vertices and edges numbered from 0 as given):
 
-  NonFiniteError         a NaN or infinite coordinate, or one beyond +-1e150 (its square overflows)
+  NonFiniteError         a NaN or infinite coordinate (refused while reading coordinate lists, WKT
+                         and JSON already), or one beyond +-1e150 (its square would overflow)
   TooFewVerticesError    a ring with fewer than 3 distinct vertices
   ZeroAreaError          a ring whose vertices lie on one line: the area of their convex hull is
                          at most REL_TOL * L**2 (L = longest side of the ring's bounding box)
@@ -282,21 +283,35 @@ def _geometry_from_coordinates(coords, where: str, depth: int | None = None) -> 
 
 
 def _ring_array(ring, where: str) -> np.ndarray:
-    """(m, 2 or 3) float array of one ring's vertices; ParseError naming the bad vertex."""
+    """(m, 2 or 3) float array of one ring's vertices; ParseError / NonFiniteError naming the vertex.
+
+    Non-finite values are refused here already: shapely cannot even hold a ring starting with NaN.
+    """
     try:
-        arr = np.asarray(ring, dtype=float)
-    except (TypeError, ValueError):
-        arr = None
-    if arr is None or arr.ndim != 2 or not 2 <= arr.shape[1] <= 4:
+        arr = np.asarray(ring)
+        ok = arr.dtype.kind in "iuf" and arr.ndim == 2 and 2 <= arr.shape[1] <= 4
+    except ValueError:  # ragged
+        ok = False
+    if not ok:
         for i, v in enumerate(ring if isinstance(ring, (list, tuple, np.ndarray)) else [ring]):
-            try:
-                xy = np.asarray(v, dtype=float)
-            except (TypeError, ValueError):
-                xy = None
-            if xy is None or xy.ndim != 1 or not 2 <= len(xy) <= 4:
+            if not _is_vertex(v):
                 raise ParseError(f"{where}[{i}]: expected a vertex [x, y] of 2 to 4 numbers, got {_short(v)}")
         raise ParseError(f"{where}: expected a list of vertices [x, y], got {_short(ring)}")
-    return arr[:, :3]
+    arr = arr.astype(float)[:, :3]
+    finite = np.isfinite(arr).all(1)
+    if not finite.all():
+        i = int(np.flatnonzero(~finite)[0])
+        raise NonFiniteError(f"{where}[{i}]: expected finite coordinates, got {_pt(arr[i])}")
+    return arr
+
+
+def _is_vertex(v) -> bool:
+    numbers = (int, float, np.integer, np.floating)
+    return (
+        isinstance(v, (list, tuple, np.ndarray))
+        and 2 <= len(v) <= 4
+        and all(isinstance(x, numbers) and not isinstance(x, bool) for x in v)
+    )
 
 
 def _polygon(rings: list[np.ndarray]) -> Polygon:
@@ -343,11 +358,12 @@ class _WKTReader:
             self.tokens.append((kind, value, m.start(1) if m.group(1) else m.start(2) if m.group(2) else m.start(3)))
         self.i = 0
 
-    def _fail(self, what: str, offset: int | None = None):
+    def _fail(self, what: str, offset: int | None = None, error: type = ParseError):
         offset = len(self.text) if offset is None else offset
         line = self.text.count("\n", 0, offset) + 1
         column = offset - (self.text.rfind("\n", 0, offset) + 1) + 1
-        raise ParseError(f"{self.source}: malformed WKT at line {line}, column {column}: {what}")
+        prefix = "malformed WKT at " if error is ParseError else ""
+        raise error(f"{self.source}: {prefix}line {line}, column {column}: {what}")
 
     def peek(self):
         return self.tokens[self.i] if self.i < len(self.tokens) else ("end", "end of input", None)
@@ -420,6 +436,8 @@ class _WKTReader:
                 f"before {self.peek()[1]!r}",
                 self.peek()[2],
             )
+        if not np.isfinite(values).all():
+            self._fail(f"expected finite coordinates, got {_pt(values)}", start, NonFiniteError)
         return tuple(values[:2]) if dims == "M" else tuple(values[:3])
 
 

@@ -352,15 +352,29 @@ def test_zero_area(ring):
 def test_non_finite_names_the_vertex(bad, value):
     hole = [(1, 1), (1, 2), (2, bad), (2, 1)]
     expected = rf"ring 1 'hole-0' \(hole of part 0\), vertex 2: expected (finite )?coordinates.*got \(2, {value}\)"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # shapely's, on building the test input
+        polygon = Polygon(SHELL, [hole])
     with pytest.raises(errors.NonFiniteError, match=expected):
+        validate(polygon)
+
+
+@pytest.mark.parametrize("bad, value", [(math.nan, "nan"), (math.inf, "inf"), (-math.inf, "-inf")])
+def test_non_finite_is_refused_while_reading(bad, value):
+    # shapely cannot hold a ring starting with NaN, so coordinate readers refuse it themselves
+    hole = [(2, bad), (1, 1), (1, 2), (2, 1)]
+    with pytest.raises(errors.NonFiniteError, match=rf"coordinates\[1\]\[0\]: expected finite coordinates, got \(2, {value}\)"):
         as_domain([SHELL, hole])
-
-
-def test_nan_in_wkt_and_json_is_non_finite():
-    with pytest.raises(errors.NonFiniteError, match="vertex 1"):
+    with pytest.raises(errors.NonFiniteError, match=r"WKT: line 1, column 16: expected finite coordinates, got \(10, nan\)"):
         as_domain("POLYGON ((0 0, 10 NaN, 20 0, 0 10, 0 0))")
-    with pytest.raises(errors.NonFiniteError, match="vertex 2"):
-        as_domain('[[[0, 0], [1, 0], [NaN, 1]]]')
+    with pytest.raises(errors.NonFiniteError, match=r"JSON text: coordinates\[0\]\[2\]: expected finite"):
+        as_domain("[[[0, 0], [1, 0], [NaN, 1]]]")
+
+
+def test_non_numbers_are_parse_errors():
+    for bad in (None, "1", [1, 2]):
+        with pytest.raises(errors.ParseError, match=r"coordinates\[0\]\[1\]: expected a vertex \[x, y\] of 2 to 4 numbers"):
+            as_domain([[(0, 0), (1, bad), (1, 1)]])
 
 
 @pytest.mark.parametrize(
@@ -733,3 +747,36 @@ def _without_empty_parts(geom):
     """The geometry without empty parts or holes (GEOS predicates can crash on those)."""
     parts = [p for p in getattr(geom, "geoms", [geom]) if not p.is_empty]
     return MultiPolygon([Polygon(p.exterior, [r for r in p.interiors if not r.is_empty]) for p in parts])
+
+
+# ---------------------------------------------------------------------------------------------
+# anything else: only our errors, never shapely's or json's
+
+_LEAF = st.one_of(st.none(), st.booleans(), st.integers(-5, 5), st.floats(), st.text(max_size=3))
+_TREE = st.recursive(
+    _LEAF,
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=5),
+        st.dictionaries(st.sampled_from(["type", "coordinates", "features", "geometry", "properties"]), inner, max_size=3),
+    ),
+    max_leaves=30,
+)
+_GEOJSON = st.builds(
+    lambda kind, coords: {"type": kind, "coordinates": coords},
+    st.sampled_from(["Polygon", "MultiPolygon", "Feature", "FeatureCollection", "Point"]),
+    _TREE,
+)
+_WKT = st.text(alphabet="POLYGNMUTZE()., 0123456789-e\n", max_size=40).map(lambda s: "POLYGON" + s)
+_RINGS = st.lists(st.lists(st.lists(st.floats(-3, 3, width=16), min_size=2, max_size=2), max_size=6), min_size=1, max_size=3)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.one_of(_TREE, _GEOJSON, _WKT, _RINGS, st.text(max_size=20)))
+def test_any_input_gives_a_valid_domain_or_an_autoquad_error(obj):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            domain = as_domain(obj)
+        except errors.AutoquadError:
+            return
+    assert_normalised(domain)
