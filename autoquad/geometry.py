@@ -7,21 +7,24 @@ MultiPolygon; WKT text; GeoJSON text or a dict (Polygon, MultiPolygon, Feature, 
 of exactly one feature) or any object with ``__geo_interface__``; a path (str or pathlib.Path) to a
 ``.wkt``, ``.geojson`` or ``.json`` file; an (n, 2) vertex array or list; a list of rings
 ``[shell, hole, ...]`` each a list of [x, y] (the earcut fixture format); a list of such polygons.
-A string naming an existing file is a path; otherwise it is read as JSON or WKT.
+A string naming an existing file is a path; otherwise it is read as JSON or WKT, unless it looks
+like a path (a known suffix or a slash): then it is a FormatError "file not found". A collection of
+several features is an InputError pointing to the batch API.
 
 ``validate(geometry, properties) -> Domain`` checks and normalises:
 
-- shells counter-clockwise, holes clockwise; the repeated closing vertex and consecutive duplicate
-  vertices removed; collinear vertices kept (they are boundary nodes the user gave); z (and m)
+- shells counter-clockwise, holes clockwise (a reversed ring keeps its first vertex); the repeated
+  closing vertex and consecutive duplicate vertices removed; collinear vertices kept (they are boundary nodes the user gave); z (and m)
   dropped, with a warning when z varies; empty holes and empty parts dropped;
 - refused, each with its error from :mod:`autoquad.errors` saying what was expected, what was
   found and where (ring r = r-th ring in ring order, vertices and edges numbered from 0 as given):
 
   NonFiniteError         a NaN or infinite coordinate (refused while reading coordinate lists, WKT
-                         and JSON already), or one beyond +-1e150 (its square would overflow)
+                         and JSON already), or one beyond +-MAX_COORDINATE = 1e75
   TooFewVerticesError    a ring with fewer than 3 distinct vertices
   ZeroAreaError          a ring whose vertices lie on one line: the area of their convex hull is
-                         at most REL_TOL * L**2 (L = longest side of the ring's bounding box)
+                         at most REL_TOL * L**2 (L = longest side of the ring's bounding box);
+                         a ring less than MIN_EXTENT = 1e-75 across
   SelfIntersectionError  a ring crossing or touching itself; parts that overlap or share a
                          boundary segment (parts meeting at isolated points are fine)
   HoleError              a hole outside its shell, crossing or touching it, or overlapping,
@@ -32,6 +35,9 @@ A string naming an existing file is a path; otherwise it is read as JSON or WKT.
                          than rounding, which the triangulator downstream cannot resolve
   GeometryTypeError      not a Polygon / MultiPolygon;  EmptyGeometryError  nothing left
   ParseError             malformed WKT / JSON / coordinates (with line and column, or JSON path)
+
+  with REL_TOL = 1e-12: well above float64 rounding (2.2e-16), well below any drawn detail. The
+  size limits keep fourth powers of coordinate differences (Triangle's in-circle test) in range.
 
 Names (for boundary tags): ``ring_names`` defaults to "outer" for each shell and "hole-0", "hole-1",
 ... for the holes numbered over all parts. ``properties["ring_names"]`` (one per non-empty ring) and
@@ -69,10 +75,11 @@ from .errors import (
     ZeroAreaError,
 )
 
-__all__ = ["Domain", "as_domain", "read_geometry", "validate", "REL_TOL", "MAX_COORDINATE"]
+__all__ = ["Domain", "as_domain", "read_geometry", "validate", "REL_TOL", "MAX_COORDINATE", "MIN_EXTENT"]
 
 REL_TOL = 1e-12
-MAX_COORDINATE = 1e150
+MAX_COORDINATE = 1e75
+MIN_EXTENT = 1e-75
 
 
 @dataclass(frozen=True)
@@ -613,8 +620,13 @@ def _check_ring_shape(ring: _Ring) -> None:
         raise TooFewVerticesError(
             f"{ring.label}: expected at least 3 distinct vertices, got {len(distinct)}: {shown}"
         )
-    hull = shapely.convex_hull(shapely.multipoints(distinct)).area
     size = _extent(distinct)
+    if size < MIN_EXTENT:
+        raise ZeroAreaError(
+            f"{ring.label}: expected a ring at least {MIN_EXTENT:g} across, got one {size:.3g} across; "
+            f"scale the coordinates"
+        )
+    hull = shapely.convex_hull(shapely.multipoints(distinct)).area
     if hull <= REL_TOL * size**2:
         raise ZeroAreaError(
             f"{ring.label}: expected a ring enclosing an area, got {len(ring.xy)} vertices on one line "

@@ -347,7 +347,7 @@ def test_zero_area(ring):
 
 @pytest.mark.parametrize(
     "bad, value",
-    [(math.nan, "nan"), (math.inf, "inf"), (-math.inf, "-inf"), (1e200, "1e\\+200")],
+    [(math.nan, "nan"), (math.inf, "inf"), (-math.inf, "-inf"), (1e80, "1e\\+80")],
 )
 def test_non_finite_names_the_vertex(bad, value):
     hole = [(1, 1), (1, 2), (2, bad), (2, 1)]
@@ -451,6 +451,15 @@ def test_sliver_parts_nearly_touching():
     expected = "parts 0 and 1: expected parts that touch or stay at least .* apart, got them 1e-13 apart"
     with pytest.raises(errors.SliverError, match=expected):
         as_domain([[SHELL], [[(4 + 1e-13, 0), (6, 0), (6, 3)]]])
+
+
+def test_coordinates_within_the_triangulator_range():
+    assert_normalised(as_domain(np.array(SHELL) * 1e70))
+    assert_normalised(as_domain(np.array(SHELL) * 1e-70))
+    with pytest.raises(errors.NonFiniteError, match="vertex 1: expected coordinates within \\+-1e\\+75, got \\(4e\\+75, 0\\)"):
+        as_domain(np.array(SHELL) * 1e75)
+    with pytest.raises(errors.ZeroAreaError, match="expected a ring at least 1e-75 across, got one 4e-76 across"):
+        as_domain(np.array(SHELL) * 1e-76)
 
 
 def test_tolerance_is_relative_to_the_extent():
