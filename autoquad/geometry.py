@@ -474,9 +474,10 @@ class _Ring:
     def label(self) -> str:
         return f"ring {self.index} {self.name!r} ({'hole' if self.hole else 'shell'} of part {self.part})"
 
-    def edge(self, k: int) -> str:
+    def edge(self, k: int, word: str = "edge ") -> str:
+        """Edge k of ``xy`` in the user's numbering, e.g. 'edge 3 (vertex 3 -> 4)'."""
         s = int(self.edge_src[k])
-        return f"edge {s} (vertex {s} -> {(s + 1) % self.n_given})"
+        return f"{word}{s} (vertex {s} -> {(s + 1) % self.n_given})"
 
 
 def _pt(p) -> str:
@@ -664,7 +665,7 @@ def _features_at(ring: _Ring, point: np.ndarray) -> str:
     if not vertex_near.any() and not edge_near.any():
         edge_near[np.argsort(edge_dist)[:2]] = True
     vertices = [str(int(ring.vertex_src[k])) for k in np.flatnonzero(vertex_near)]
-    edges = [ring.edge(k)[5:] for k in np.flatnonzero(edge_near)]
+    edges = [ring.edge(k, word="") for k in np.flatnonzero(edge_near)]
     items = [f"vert{'ices' if len(vertices) > 1 else 'ex'} {' and '.join(vertices)}"] if vertices else []
     items += [f"edge{'s' if len(edges) > 1 else ''} {' and '.join(edges)}"] if edges else []
     return " and ".join(items)
