@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .boundary import Boundary, boundary, boundary_names
 from .elements import element, kind_of_width
 from .errors import OptionError
 
@@ -184,6 +185,15 @@ class Mesh:
     def edges(self) -> np.ndarray:
         """(E, 2) unique corner edges, lower node id first."""
         return self.edge_table.edges
+
+    @property
+    def boundary_names(self) -> tuple[str, ...]:
+        """Every boundary tag: ring names, then input-edge names (see autoquad.boundary)."""
+        return boundary_names(self)
+
+    def boundary(self, name: str) -> Boundary:
+        """Edges (B', p+1) in Gmsh line order and sorted unique nodes of boundary tag ``name``."""
+        return boundary(self, name)
 
     def replace(self, **changes) -> "Mesh":
         """A new Mesh with some fields changed."""

@@ -1,0 +1,103 @@
+"""autoquad's own formats, holding every kind (quad12 and quad17 too) and every boundary array.
+
+``.npz`` (numpy, no pickles: ``np.load(path)`` works without allow_pickle):
+    points (N, 2) float64, cells (M, k) int64, kind () str, boundary_edges (B, 2),
+    boundary_ring (B,), boundary_segment (B,), coarse_cells (M,), ring_names (R,) str,
+    edge_names () str (JSON: per ring a list of names or null), domain () str (WKT, "" if none),
+    format () str "autoquad-mesh", version () int.
+``.json``: one object with the same keys; arrays as nested lists.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from ..errors import FormatError
+from ..mesh import Mesh
+from ._common import atomic_path, write_text
+
+__all__ = ["write_npz", "read_npz", "write_json", "read_json"]
+
+FORMAT, VERSION = "autoquad-mesh", 1
+ARRAYS = ("points", "cells", "boundary_edges", "boundary_ring", "boundary_segment", "coarse_cells")
+
+
+def _record(mesh) -> dict:
+    import shapely
+
+    domain = getattr(mesh.domain, "polygon", mesh.domain)  # a Domain or a shapely geometry
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "kind": mesh.kind,
+        **{name: getattr(mesh, name) for name in ARRAYS},
+        "ring_names": list(mesh.ring_names),
+        "edge_names": [None if e is None else list(e) for e in mesh.edge_names],
+        "domain": "" if domain is None else shapely.to_wkt(domain, rounding_precision=-1),
+    }
+
+
+def _mesh(record: dict, path) -> Mesh:
+    import shapely
+
+    if record.get("format") != FORMAT:
+        raise FormatError(f"{path}: expected an autoquad mesh (format {FORMAT!r}), got {record.get('format')!r}")
+    missing = [k for k in ("kind", *ARRAYS, "ring_names", "edge_names") if k not in record]
+    if missing:
+        raise FormatError(f"{path}: missing entries {', '.join(missing)}")
+    return Mesh(
+        points=np.asarray(record["points"], dtype=np.float64).reshape(-1, 2),
+        cells=np.asarray(record["cells"], dtype=np.int64).reshape(len(record["coarse_cells"]), -1),
+        kind=str(record["kind"]),
+        boundary_edges=np.asarray(record["boundary_edges"], dtype=np.int64).reshape(-1, 2),
+        boundary_ring=np.asarray(record["boundary_ring"], dtype=np.int64),
+        boundary_segment=np.asarray(record["boundary_segment"], dtype=np.int64),
+        ring_names=tuple(record["ring_names"]),
+        edge_names=tuple(None if e is None else tuple(e) for e in record["edge_names"]),
+        coarse_cells=np.asarray(record["coarse_cells"], dtype=np.int64),
+        domain=shapely.from_wkt(record["domain"]) if record.get("domain") else None,
+    )
+
+
+def write_npz(mesh, path) -> None:
+    """Write ``mesh`` to ``path`` as a numpy .npz archive (see the module docstring)."""
+    record = _record(mesh)
+    record["ring_names"] = np.array(record["ring_names"], dtype=str)
+    record["edge_names"] = json.dumps(record["edge_names"])
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        np.savez_compressed(f, **{k: np.asarray(v) for k, v in record.items()})
+
+
+def read_npz(path) -> Mesh:
+    """The Mesh stored in an autoquad .npz file."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            record = {k: data[k] for k in data.files}
+    except (OSError, ValueError) as exc:
+        raise FormatError(f"{path}: cannot read as .npz ({exc})") from None
+    for key in ("format", "kind", "domain", "edge_names"):
+        if key in record:
+            record[key] = str(record[key])
+    record["edge_names"] = json.loads(record.get("edge_names", "[]"))
+    record["ring_names"] = [str(n) for n in record.get("ring_names", [])]
+    return _mesh(record, path)
+
+
+def write_json(mesh, path) -> None:
+    """Write ``mesh`` to ``path`` as JSON (see the module docstring)."""
+    record = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in _record(mesh).items()}
+    write_text(path, json.dumps(record, separators=(",", ":")))
+
+
+def read_json(path) -> Mesh:
+    """The Mesh stored in an autoquad .json file."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            record = json.load(f)
+    except json.JSONDecodeError as exc:
+        raise FormatError(f"{path}: invalid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    if not isinstance(record, dict):
+        raise FormatError(f"{path}: expected a JSON object, got {type(record).__name__}")
+    return _mesh(record, path)
