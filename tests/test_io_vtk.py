@@ -1,0 +1,100 @@
+"""Proof by VTK: each cell's own geometric map, evaluated inside it, is the bilinear map of its corners.
+
+A wrong node order (e.g. Gmsh order written as VTK Lagrange order) moves interior points of the map
+by up to half an element; evaluating the map at interior parametric points shows it, a round trip
+does not.
+"""
+
+import numpy as np
+import pytest
+
+import autoquad.io as aio
+from autoquad.boundary import edge_chains, tag_table
+from autoquad.io import vtu
+from autoquad.io._common import VTK_PERM
+from io_meshes import lshape, ninegon
+
+vtk = pytest.importorskip("vtk")
+from vtk.util.numpy_support import vtk_to_numpy  # noqa: E402
+
+KINDS = sorted(VTK_PERM)
+PCOORDS = np.array([[0.1, 0.2], [0.5, 0.5], [0.8, 0.3], [0.3, 0.9], [2 / 3, 1 / 3], [0.25, 0.75]])
+
+
+def read(path):
+    reader = vtk.vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    return reader.GetOutput()
+
+
+def bilinear(corners, r, s):
+    """Map of [0,1]^2 onto the quad with corners (4, 2), corner 0 at (0,0), counter-clockwise."""
+    w = np.array([(1 - r) * (1 - s), r * (1 - s), r * s, (1 - r) * s])
+    return w @ corners
+
+
+def worst_deviation(path, m):
+    """Largest distance between VTK's cell maps and the corners' bilinear maps at PCOORDS."""
+    grid = read(path)
+    assert grid.GetNumberOfPoints() == m.n_points
+    assert grid.GetNumberOfCells() == m.n_cells
+    points = vtk_to_numpy(grid.GetPoints().GetData())[:, :2]
+    assert np.allclose(points, m.points)
+    sub_id = vtk.reference(0)
+    x = [0.0, 0.0, 0.0]
+    worst = 0.0
+    for c in range(m.n_cells):  # a test-only loop over the cells VTK gives us
+        cell = grid.GetCell(c)
+        ids = [cell.GetPointId(i) for i in range(cell.GetNumberOfPoints())]
+        corners = points[ids[:4]]
+        weights = [0.0] * len(ids)
+        for r, s in PCOORDS:
+            cell.EvaluateLocation(sub_id, [r, s, 0.0], x, weights)
+            worst = max(worst, np.abs(np.array(x[:2]) - bilinear(corners, r, s)).max())
+    return worst
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("mesh", [lshape, ninegon])
+def test_cell_maps_reproduce_the_bilinear_map(tmp_path, kind, mesh):
+    m = mesh(kind, 2)
+    assert worst_deviation(aio.write(m, tmp_path / "m.vtu"), m) < 1e-12
+
+
+@pytest.mark.parametrize("kind", ["quad16", "quad25"])
+def test_gmsh_order_written_as_vtk_order_would_be_caught(tmp_path, monkeypatch, kind):
+    """The check above is sharp: the same cells written without the permutation fail it."""
+    m = ninegon(kind, 1)
+    monkeypatch.setitem(vtu.VTK_PERM, kind, np.arange(m.cells.shape[1]))
+    assert worst_deviation(aio.write(m, tmp_path / "m.vtu"), m) > 1e-2
+
+
+@pytest.mark.parametrize("kind", ["quad4", "quad9", "quad25"])
+def test_cell_and_point_data(tmp_path, kind):
+    m = lshape(kind, 2)
+    grid = read(aio.write(m, tmp_path / "m.vtu"))
+    corners = vtk.vtkUnstructuredGrid()  # vtkMeshQuality measures linear quads: the cells' corners
+    corners.SetPoints(grid.GetPoints())
+    for c in range(grid.GetNumberOfCells()):
+        cell = grid.GetCell(c)
+        corners.InsertNextCell(vtk.VTK_QUAD, 4, [cell.GetPointId(i) for i in range(4)])
+    quality = vtk.vtkMeshQuality()
+    quality.SetInputData(corners)
+    quality.SetQuadQualityMeasureToScaledJacobian()
+    quality.Update()
+    theirs = vtk_to_numpy(quality.GetOutput().GetCellData().GetArray("Quality"))
+    ours = vtk_to_numpy(grid.GetCellData().GetArray("scaled_jacobian"))
+    assert np.allclose(ours, theirs, atol=1e-12)
+    assert np.array_equal(vtk_to_numpy(grid.GetCellData().GetArray("coarse_cell")), m.coarse_cells)
+    tag = vtk_to_numpy(grid.GetPointData().GetArray("boundary_tag"))
+    chains, _, _ = edge_chains(m)
+    on_boundary = np.zeros(m.n_points, bool)
+    on_boundary[chains.ravel()] = True
+    assert np.array_equal(tag > 0, on_boundary)
+    names = tag_table(m).names
+    hole = m.boundary("hole-0").nodes
+    assert (tag[hole] == names.index("hole-0") + 1).all()
+    bottom_inner = np.setdiff1d(m.boundary("bottom").nodes, m.boundary("left").nodes)
+    bottom_inner = np.setdiff1d(bottom_inner, m.boundary("right").nodes)
+    assert (tag[bottom_inner] == names.index("bottom") + 1).all()
