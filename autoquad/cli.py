@@ -7,11 +7,8 @@ returns the exit code: 0 on success, 1 when a check or threshold fails, 2 on bad
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
-
-import numpy as np
 
 import autoquad
 
@@ -31,35 +28,65 @@ def _divisions(text: str):
     raise argparse.ArgumentTypeError(f"expected N or M,N, got {text!r}")
 
 
-def _write(mesh, path: Path) -> None:
+def _write(mesh, path: Path, args=None) -> None:
+    """Write ``mesh`` in the format of ``path``'s suffix (autoquad.io), with the output options."""
+    import autoquad.io
+
+    options = {}
+    if getattr(args, "element", None) and path.suffix == ".inp":
+        options["element"] = args.element
+    if getattr(args, "msh_version", None) and path.suffix == ".msh":
+        options["version"] = args.msh_version
     path.parent.mkdir(parents=True, exist_ok=True)
-    if path.suffix == ".npz":
-        np.savez(path, points=mesh.points, cells=mesh.cells, kind=np.array(mesh.kind))
-    elif path.suffix == ".json":
-        path.write_text(json.dumps({"kind": mesh.kind, "points": mesh.points.tolist(), "cells": mesh.cells.tolist()}))
-    else:
-        raise autoquad.errors.FormatError(f"output: expected a .npz or .json path, got {path.name!r}")
+    autoquad.io.write(mesh, path, **options)
+
+
+def _add_output_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--element", help="Abaqus element keyword for .inp output, e.g. CPS4, CPE8R, CAX8")
+    p.add_argument("--msh-version", choices=["4.1", "2.2"], help="Gmsh MSH version for .msh output")
 
 
 def _add_mesh(p: argparse.ArgumentParser) -> None:
     p.add_argument("input", help="polygon: .geojson / .json / .wkt file, or WKT / GeoJSON text")
-    p.add_argument("-o", "--output", type=Path, required=True, help="mesh file (.npz or .json)")
+    p.add_argument(
+        "-o", "--output", type=Path, required=True,
+        help="mesh file; the suffix chooses the format: .msh .vtu .xdmf .inp .npz .json",
+    )
     p.add_argument("--kind", default="quad4", choices=list(autoquad.KINDS), help="element kind")
     p.add_argument("--divisions", type=_divisions, default=1, help="N or M,N divisions per coarse quad")
     p.add_argument("--min-angle", type=float, default=30.0, help="minimum triangle angle, degrees")
     p.add_argument("--max-area", type=float, default=None, help="maximum triangle area of the front")
+    _add_output_options(p)
 
 
 def _run_mesh(args, out) -> int:
     mesh = autoquad.mesh(
         args.input, kind=args.kind, divisions=args.divisions, min_angle=args.min_angle, max_area=args.max_area
     )
-    _write(mesh, args.output)
+    _write(mesh, args.output, args)
     print(f"{args.output}: {mesh.n_cells} {mesh.kind} elements, {mesh.n_points} nodes", file=out)
     return 0
 
 
-COMMANDS = {"mesh": (_add_mesh, _run_mesh, "mesh a polygon")}
+def _add_convert(p: argparse.ArgumentParser) -> None:
+    p.add_argument("input", type=Path, help="mesh file: .msh .vtu .xdmf .npz .json")
+    p.add_argument("output", type=Path, help="mesh file: .msh .vtu .xdmf .inp .npz .json")
+    _add_output_options(p)
+
+
+def _run_convert(args, out) -> int:
+    import autoquad.io
+
+    mesh = autoquad.io.read(args.input)
+    _write(mesh, args.output, args)
+    print(f"{args.output}: {mesh.n_cells} {mesh.kind} elements, {mesh.n_points} nodes", file=out)
+    return 0
+
+
+COMMANDS = {
+    "mesh": (_add_mesh, _run_mesh, "mesh a polygon"),
+    "convert": (_add_convert, _run_convert, "convert a mesh file to another format"),
+}
 
 
 def _parser() -> argparse.ArgumentParser:
