@@ -188,3 +188,36 @@ def test_abaqus_sets_and_surfaces_follow_the_tags(tmp_path):
         got |= {(i, int(face[1]) - 1) for i in ids}
     assert got == set(zip(b.cells.tolist(), b.local_edges.tolist()))
     assert all(name in text for name in OUTER_EDGES if "-" not in name)
+
+
+@pytest.mark.parametrize("kind, topology, line", [
+    ("quad4", "Quadrilateral", "PolyLine"), ("quad9", "Quadrilateral_9", "Edge_3"),
+    ("quad16", "Quadrilateral_16", "PolyLine"),
+])
+def test_xdmf_follows_the_dolfinx_layout(tmp_path, kind, topology, line):
+    """What dolfinx's XDMFFile needs: grid "mesh" with XY geometry, int64 topology in VTK order,
+    meshtags grids whose entities list all p+1 nodes of the facet, int32 values, tag names."""
+    import xml.etree.ElementTree as ET
+
+    import h5py
+
+    m = lshape(kind, 2)
+    path = aio.write(m, tmp_path / "m.xdmf")
+    root = ET.parse(path).getroot()
+    grids = {g.get("Name"): g for g in root.iter("Grid")}
+    assert list(grids) == ["mesh", "facet_tags", "ring_tags", "cell_tags"]
+    assert grids["mesh"].find("Topology").get("TopologyType") == topology
+    assert grids["mesh"].find("Geometry").get("GeometryType") == "XY"
+    assert grids["facet_tags"].find("Topology").get("TopologyType") == line
+    assert grids["facet_tags"].find("Topology").get("NodesPerElement") == str(m.order + 1)
+    info = {i.get("Name"): json.loads(i.get("Value")) for i in root.iter("Information")}
+    assert info["tags"] == {**{n: i + 1 for i, n in enumerate(m.boundary_names)}, "domain": 9}
+    with h5py.File(tmp_path / "m.h5", "r") as f:
+        assert f["/Mesh/mesh/topology"].dtype == np.int64
+        assert f["/Mesh/mesh/geometry"].shape == (m.n_points, 2)
+        assert f["/MeshTags/facet_tags/Values"].dtype == np.int32
+        assert f["/MeshTags/cell_tags/Values"].dtype == np.int32
+        facets = f["/MeshTags/facet_tags/topology"][()]
+        values = f["/MeshTags/facet_tags/Values"][()]
+    hole = facets[values == info["tags"]["hole-0"]]
+    assert sorted(map(tuple, hole.tolist())) == sorted(map(tuple, m.boundary("hole-0").edges.tolist()))

@@ -34,9 +34,9 @@ def bilinear(corners, r, s):
     return w @ corners
 
 
-def worst_deviation(path, m):
+def worst_deviation(path, m, grid=None):
     """Largest distance between VTK's cell maps and the corners' bilinear maps at PCOORDS."""
-    grid = read(path)
+    grid = read(path) if grid is None else grid
     assert grid.GetNumberOfPoints() == m.n_points
     assert grid.GetNumberOfCells() == m.n_cells
     points = vtk_to_numpy(grid.GetPoints().GetData())[:, :2]
@@ -98,3 +98,31 @@ def test_cell_and_point_data(tmp_path, kind):
     bottom_inner = np.setdiff1d(m.boundary("bottom").nodes, m.boundary("left").nodes)
     bottom_inner = np.setdiff1d(bottom_inner, m.boundary("right").nodes)
     assert (tag[bottom_inner] == names.index("bottom") + 1).all()
+
+
+def read_xdmf(path):
+    """{grid name: dataset} as VTK's own XDMF reader sees the file."""
+    reader = vtk.vtkXdmfReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    out = reader.GetOutputDataObject(0)
+    names = [out.GetMetaData(i).Get(vtk.vtkCompositeDataSet.NAME()) for i in range(out.GetNumberOfBlocks())]
+    return {name: out.GetBlock(i) for i, name in enumerate(names)}
+
+
+@pytest.mark.parametrize("kind", ["quad4", "quad8", "quad9"])  # VTK's XDMF 2 reader has no Quadrilateral_16
+def test_vtk_reads_xdmf_cells_and_facet_tags(tmp_path, kind):
+    m = lshape(kind, 2)
+    grids = read_xdmf(aio.write(m, tmp_path / "m.xdmf"))
+    assert set(grids) == {"mesh", "facet_tags", "ring_tags", "cell_tags"}
+    assert worst_deviation(None, m, grids["mesh"]) < 1e-12
+    facets = grids["facet_tags"]
+    assert facets.GetNumberOfCells() == len(m.boundary_edges)
+    values = vtk_to_numpy(facets.GetCellData().GetArray("facet_tags"))
+    names = tag_table(m).names
+    for name in ("hole-0", "bottom", "step-side"):
+        picked = np.flatnonzero(values == names.index(name) + 1)
+        got = [[facets.GetCell(int(c)).GetPointId(i) for i in range(m.order + 1)] for c in picked]
+        assert sorted(map(tuple, got)) == sorted(map(tuple, m.boundary(name).edges.tolist()))
+    rings = vtk_to_numpy(grids["ring_tags"].GetCellData().GetArray("ring_tags"))
+    assert np.array_equal(rings, m.boundary_ring + 1)
