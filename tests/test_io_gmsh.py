@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 
+import autoquad
 import autoquad.io as aio
+from autoquad.errors import FormatError
 from autoquad.boundary import tag_table
 from autoquad.io._common import GMSH_LINE, GMSH_QUAD
 from io_meshes import lshape, ninegon
@@ -80,3 +82,35 @@ def test_gmsh_sees_the_mesh(session, tmp_path, kind, version, domain):
     assert len(domain_entities) == 1
     n_lines = sum(len(t) for t in session.model.mesh.getElements(1)[1])
     assert n_lines == (len(m.boundary_edges) if version == "4.1" else int(member.sum()))
+
+
+@pytest.mark.parametrize("version", ["4.1", "2.2"])
+def test_reads_a_quad9_mesh_made_by_gmsh(session, tmp_path, version):
+    """A file Gmsh writes itself (nodes on point / curve / surface entities, physical lines)."""
+    session.clear()
+    session.model.add("plate")
+    surface = session.model.occ.addRectangle(0, 0, 0, 2, 1)
+    session.model.occ.synchronize()
+    session.model.addPhysicalGroup(2, [surface], name="plate")
+    curves = [c for _, c in session.model.getBoundary([(2, surface)], oriented=False)]
+    session.model.addPhysicalGroup(1, curves[:1], name="bottom")
+    session.model.addPhysicalGroup(1, curves[1:], name="rest")
+    session.option.setNumber("Mesh.RecombineAll", 1)
+    session.option.setNumber("Mesh.MeshSizeMax", 0.3)
+    session.model.mesh.generate(2)
+    session.model.mesh.setOrder(2)
+    session.option.setNumber("Mesh.MshFileVersion", float(version))
+    session.write(str(tmp_path / "plate.msh"))
+    session.option.setNumber("Mesh.MshFileVersion", 4.1)
+    m = aio.read(tmp_path / "plate.msh")
+    assert m.kind == "quad9" and m.ring_names == ("bottom", "rest")
+    autoquad.check(m)
+    assert np.allclose(m.points[m.boundary("bottom").nodes, 1], 0)
+    assert len(m.boundary("bottom")) + len(m.boundary("rest")) == len(m.boundary_edges)
+
+
+def test_malformed_gmsh_file_is_a_format_error(tmp_path):
+    path = tmp_path / "bad.msh"
+    path.write_text("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n$EndNodes\n")
+    with pytest.raises(FormatError, match="malformed Gmsh file"):
+        aio.read(path)

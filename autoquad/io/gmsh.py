@@ -18,7 +18,7 @@ import numpy as np
 
 from ..boundary import edge_chains
 from ..elements import element
-from ..errors import FormatError
+from ..errors import AutoquadError, FormatError
 from ..mesh import Mesh
 from ._common import GMSH_LINE, GMSH_QUAD, Tags, require_kind, row_format, rows, write_text
 
@@ -131,6 +131,15 @@ _LINE_TYPES = set(GMSH_LINE.values())
 
 def read(path) -> Mesh:
     """A Mesh from a Gmsh MSH 4.1 or 2.2 ASCII file (one quad type; lines become the boundary)."""
+    try:
+        return _read(path)
+    except AutoquadError:
+        raise
+    except (ValueError, IndexError, KeyError) as exc:
+        raise FormatError(f"{path}: malformed Gmsh file ({type(exc).__name__}: {exc})") from None
+
+
+def _read(path) -> Mesh:
     text = open(path, encoding="utf-8", errors="replace").read()
     sections = {name: body for name, body in _SECTION.findall(text)}
     if "MeshFormat" not in sections:

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..boundary import edge_chains, tag_table
-from ..errors import FormatError
+from ..errors import AutoquadError, FormatError
 from ..mesh import Mesh
 from ._common import VTK_PERM, Tags, atomic_path, require_kind, write_text
 
@@ -93,9 +93,17 @@ def write(mesh, path, tags: bool = True, domain_name: str = "domain") -> None:
 
 def read(path) -> Mesh:
     """A Mesh from an .xdmf + .h5 pair written in the layout above (facet tags become the boundary)."""
+    try:
+        return _read(Path(path))
+    except AutoquadError:
+        raise
+    except (ValueError, IndexError, KeyError, AttributeError, OSError) as exc:
+        raise FormatError(f"{path}: malformed XDMF / HDF5 data ({type(exc).__name__}: {exc})") from None
+
+
+def _read(path: Path) -> Mesh:
     import h5py
 
-    path = Path(path)
     try:
         root = ET.parse(path).getroot()
     except (ET.ParseError, OSError) as exc:
