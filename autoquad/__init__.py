@@ -6,7 +6,7 @@
     ('quad9', 9)
 """
 
-from . import errors
+from . import errors, io
 from .api import coarse_mesh, mesh
 from .check import check
 from .elements import KINDS, element
@@ -30,6 +30,7 @@ __all__ = [
     "coarse_mesh",
     "element",
     "errors",
+    "io",
     "manual",
     "mesh",
     "refine",
