@@ -1,8 +1,8 @@
 """Interpolation with autoquad's own shape functions converges at the rate each kind's space promises.
 
-The isoparametric interpolant of a smooth f on refined meshes of the L-shape with a hole has L2
-error O(h^(q+1)), q the largest complete polynomial degree in the kind's span (quad4 1, quad8 and
-quad9 2, quad12 and quad16 3, quad17 and quad25 4). Refinement subdivides the same coarse quads,
+The isoparametric interpolant of a smooth f on refined meshes of the L-shape with a hole and of
+the paper's nonconvex 9-gon has L2 error O(h^(q+1)), q the largest complete polynomial degree in
+the kind's span (quad4 1, quad8 and quad9 2, quad12 and quad16 3, quad17 and quad25 4). Refinement subdivides the same coarse quads,
 so cells tend to parallelograms and serendipity kinds keep their rate.
 """
 
@@ -11,7 +11,7 @@ import pytest
 
 import autoquad
 from autoquad.elements import element
-from io_meshes import KINDS, lshape
+from io_meshes import KINDS, lshape, ninegon
 
 
 def complete_degree(kind: str) -> int:
@@ -54,9 +54,10 @@ def test_complete_degrees_of_the_kinds():
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_interpolation_rate(kind):
+@pytest.mark.parametrize("domain", [lshape, ninegon])
+def test_interpolation_rate(kind, domain):
     divisions = [2, 4, 8] if element(kind).order <= 2 else [1, 2, 4]
-    errors = [interpolation_error(lshape(kind, d), smooth) for d in divisions]
+    errors = [interpolation_error(domain(kind, d), smooth) for d in divisions]
     slope = np.polyfit(np.log(1.0 / np.array(divisions)), np.log(errors), 1)[0]
     last = np.log(errors[-2] / errors[-1]) / np.log(2)
     expected = complete_degree(kind) + 1
