@@ -221,3 +221,13 @@ def test_xdmf_follows_the_dolfinx_layout(tmp_path, kind, topology, line):
         values = f["/MeshTags/facet_tags/Values"][()]
     hole = facets[values == info["tags"]["hole-0"]]
     assert sorted(map(tuple, hole.tolist())) == sorted(map(tuple, m.boundary("hole-0").edges.tolist()))
+
+
+@pytest.mark.parametrize("suffix", [".msh", ".npz", ".xdmf"])
+def test_written_files_get_the_usual_permissions(tmp_path, suffix):
+    mask = os.umask(0o022)
+    try:
+        path = aio.write(ninegon(), tmp_path / f"m{suffix}")
+    finally:
+        os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o644

@@ -57,14 +57,24 @@ def require_kind(kind: str, suffix: str, why: str = "") -> None:
         )
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 @contextlib.contextmanager
 def atomic_path(path):
-    """Yield a temporary path in the directory of ``path``; on success rename it to ``path``."""
+    """Yield a temporary path in the directory of ``path``; on success rename it to ``path``.
+
+    The file gets the permissions a plain ``open(path, "w")`` would give (0666 minus the umask).
+    """
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
     os.close(fd)
     try:
         yield Path(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
