@@ -2,19 +2,10 @@
 
 import numpy as np
 import pytest
-import shapely
 
-import autoquad
 import autoquad.io as aio
 from autoquad.cli import main
 from conftest import L_SHAPE_WITH_HOLE
-
-
-@pytest.fixture(autouse=True)
-def wkt_input(monkeypatch):
-    """Hand the CLI's WKT argument to autoquad.mesh as a shapely polygon (WKT parsing is not io's)."""
-    real = autoquad.mesh
-    monkeypatch.setattr(autoquad, "mesh", lambda text, **kw: real(shapely.from_wkt(text), **kw))
 
 
 @pytest.mark.parametrize("suffix", [".msh", ".vtu", ".xdmf", ".npz", ".json"])
