@@ -7,11 +7,8 @@ returns the exit code: 0 on success, 1 when a check or threshold fails, 2 on bad
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
-
-import numpy as np
 
 import autoquad
 
@@ -31,23 +28,35 @@ def _divisions(text: str):
     raise argparse.ArgumentTypeError(f"expected N or M,N, got {text!r}")
 
 
-def _write(mesh, path: Path) -> None:
+def _write(mesh, path: Path, args=None) -> None:
+    """Write ``mesh`` in the format of ``path``'s suffix (autoquad.io), with the output options."""
+    import autoquad.io
+
+    options = {}
+    if getattr(args, "element", None) and path.suffix == ".inp":
+        options["element"] = args.element
+    if getattr(args, "msh_version", None) and path.suffix == ".msh":
+        options["version"] = args.msh_version
     path.parent.mkdir(parents=True, exist_ok=True)
-    if path.suffix == ".npz":
-        np.savez(path, points=mesh.points, cells=mesh.cells, kind=np.array(mesh.kind))
-    elif path.suffix == ".json":
-        path.write_text(json.dumps({"kind": mesh.kind, "points": mesh.points.tolist(), "cells": mesh.cells.tolist()}))
-    else:
-        raise autoquad.errors.FormatError(f"output: expected a .npz or .json path, got {path.name!r}")
+    autoquad.io.write(mesh, path, **options)
+
+
+def _add_output_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--element", help="Abaqus element keyword for .inp output, e.g. CPS4, CPE8R, CAX8")
+    p.add_argument("--msh-version", choices=["4.1", "2.2"], help="Gmsh MSH version for .msh output")
 
 
 def _add_mesh(p: argparse.ArgumentParser) -> None:
     p.add_argument("input", help="polygon: .geojson / .json / .wkt file, or WKT / GeoJSON text")
-    p.add_argument("-o", "--output", type=Path, required=True, help="mesh file (.npz or .json)")
+    p.add_argument(
+        "-o", "--output", type=Path, required=True,
+        help="mesh file; the suffix chooses the format: .msh .vtu .xdmf .inp .npz .json",
+    )
     p.add_argument("--kind", default="quad4", choices=list(autoquad.KINDS), help="element kind")
     p.add_argument("--divisions", type=_divisions, default=1, help="N or M,N divisions per coarse quad")
     p.add_argument("--min-angle", type=float, default=30.0, help="minimum triangle angle, degrees")
     p.add_argument("--max-area", type=float, default=None, help="maximum triangle area of the front")
+    _add_output_options(p)
     p.add_argument("--report", type=Path, help="quality report file (.json, .md or .html)")
     p.add_argument("--plot", type=Path, help="picture of the mesh (.png, .svg or .pdf)")
     _add_thresholds(p)
@@ -57,12 +66,10 @@ def _run_mesh(args, out) -> int:
     mesh = autoquad.mesh(
         args.input, kind=args.kind, divisions=args.divisions, min_angle=args.min_angle, max_area=args.max_area
     )
-    _write(mesh, args.output)
+    _write(mesh, args.output, args)
     print(f"{args.output}: {mesh.n_cells} {mesh.kind} elements, {mesh.n_points} nodes", file=out)
     if args.plot:
-        from .plot import plot
-
-        plot(mesh, args.plot)
+        autoquad.plot(mesh, args.plot)
         print(f"{args.plot}: picture", file=out)
     if args.report or args.fail_below is not None or args.threshold:
         return _report(mesh, args, args.report, None, out)
@@ -78,32 +85,41 @@ def _add_thresholds(p: argparse.ArgumentParser) -> None:
 
 
 def _load_mesh_or_input(source: str):
-    """A Mesh from an .npz / mesh .json written by `autoquad mesh -o`, else mesh the polygon input."""
+    """A Mesh from a mesh file (autoquad.io formats; also a bare .npz of points, cells, kind),
+    else the polygon input meshed with the defaults."""
+    import json
+
+    import numpy as np
+
+    import autoquad.io
+
     path = Path(source)
-    if path.suffix == ".npz" and path.is_file():
+    suffix = path.suffix.lower()
+    if path.is_file() and suffix == ".npz":
         try:
-            with np.load(path) as data:
-                extra = {"coarse_cells": data["coarse_cells"]} if "coarse_cells" in data else {}
-                return autoquad.Mesh(data["points"], data["cells"], kind=str(data["kind"]), **extra)
+            with np.load(path, allow_pickle=False) as data:
+                if "format" not in data.files:
+                    return autoquad.Mesh(data["points"], data["cells"], kind=str(data["kind"]))
         except (KeyError, OSError, ValueError) as exc:
             if isinstance(exc, autoquad.AutoquadError):
                 raise
             raise autoquad.errors.FormatError(f"{path}: expected an autoquad .npz mesh (points, cells, kind): {exc}") from None
-    if path.suffix == ".json" and path.is_file():
+    if path.is_file() and suffix == ".json":
         data = json.loads(path.read_text())
-        if isinstance(data, dict) and {"points", "cells"} <= data.keys():
-            return autoquad.Mesh(data["points"], data["cells"], kind=data.get("kind"))
+        if not (isinstance(data, dict) and "cells" in data):
+            return autoquad.mesh(source)
+    if path.is_file() and suffix in autoquad.io.READERS:
+        return autoquad.io.read(path)
     return autoquad.mesh(source)
 
 
 def _report(mesh, args, path, fmt, out) -> int:
     from .report import format_of, render, summarize
-    from .quality import quality
 
     checks = list(args.threshold)
     if args.fail_below is not None:
         checks.append(f"scaled_jacobian>={args.fail_below!r}")
-    q = quality(mesh)
+    q = autoquad.quality(mesh)
     summary = summarize(mesh, thresholds=checks, quality=q, source=str(getattr(args, "input", "")) or None)
     text = render(summary, fmt or (format_of(path) if path else "md"), mesh=mesh, quality=q)
     if path:
@@ -111,17 +127,17 @@ def _report(mesh, args, path, fmt, out) -> int:
         path.write_text(text, encoding="utf-8")
     else:
         out.write(text)
-    verdict = "PASS" if summary["passed"] else "FAIL"
     failed = [c["name"] for c in summary["checks"] if not c["passed"]]
     if path:
-        print(f"{path}: quality report, {verdict}" + (f" ({'; '.join(failed)})" if failed else ""), file=out)
+        verdict = "FAIL (" + "; ".join(failed) + ")" if failed else "PASS"
+        print(f"{path}: quality report, {verdict}", file=out)
     elif failed:
         print(f"autoquad: quality checks failed: {'; '.join(failed)}", file=sys.stderr)
     return 0 if summary["passed"] else 1
 
 
 def _add_report(p: argparse.ArgumentParser) -> None:
-    p.add_argument("input", help="an .npz mesh from `autoquad mesh -o`, or a polygon input (meshed with defaults)")
+    p.add_argument("input", help="a mesh file (.npz .json .msh .vtu .xdmf) or a polygon input (meshed with defaults)")
     p.add_argument("--format", choices=["json", "md", "html"], help="default: from -o's suffix, else md")
     p.add_argument("-o", "--output", type=Path, help="report file (default: standard output)")
     _add_thresholds(p)
@@ -131,8 +147,24 @@ def _run_report(args, out) -> int:
     return _report(_load_mesh_or_input(args.input), args, args.output, args.format, out)
 
 
+def _add_convert(p: argparse.ArgumentParser) -> None:
+    p.add_argument("input", type=Path, help="mesh file: .msh .vtu .xdmf .npz .json")
+    p.add_argument("output", type=Path, help="mesh file: .msh .vtu .xdmf .inp .npz .json")
+    _add_output_options(p)
+
+
+def _run_convert(args, out) -> int:
+    import autoquad.io
+
+    mesh = autoquad.io.read(args.input)
+    _write(mesh, args.output, args)
+    print(f"{args.output}: {mesh.n_cells} {mesh.kind} elements, {mesh.n_points} nodes", file=out)
+    return 0
+
+
 COMMANDS = {
     "mesh": (_add_mesh, _run_mesh, "mesh a polygon"),
+    "convert": (_add_convert, _run_convert, "convert a mesh file to another format"),
     "report": (_add_report, _run_report, "quality report of a mesh or polygon; exit 1 if a check fails"),
 }
 
