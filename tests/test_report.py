@@ -227,5 +227,10 @@ def test_cli_mesh_writes_report_and_plot(tmp_path, capsys):
     assert json.loads(report.read_text())["mesh"]["kind"] == "quad8"
     assert picture.stat().st_size > 5_000
     assert main([*args, "--fail-below", "0.99"]) == 1
+    # the mesh file written by `autoquad mesh` reports the same mesh, coarse quads and all
+    assert main(["report", str(tmp_path / "m.npz"), "-o", str(tmp_path / "again.json")]) == 0
+    again = json.loads((tmp_path / "again.json").read_text())
+    first = json.loads(report.read_text())
+    assert again["mesh"] == first["mesh"] and again["metrics"] == first["metrics"]
     assert main(["report", str(polygon), "--format", "json"]) == 0
     assert '"kind": "quad4"' in capsys.readouterr().out
