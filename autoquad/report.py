@@ -342,6 +342,7 @@ def _png(fig) -> str:
 
 def _histograms(q: Quality, summary: dict):
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
     names = list(summary["metrics"])
     cols = 3
@@ -364,6 +365,7 @@ def _histograms(q: Quality, summary: dict):
             title += f", {infinite} at 1e30 or NaN"
         ax.set_title(title, fontsize=9)
         ax.tick_params(labelsize=7)
+        ax.xaxis.set_major_locator(MaxNLocator(5))
     for ax in axes[len(names) :]:
         ax.set_axis_off()
     return fig
