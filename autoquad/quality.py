@@ -19,6 +19,8 @@ its conventions (see ``shared/reference/quality.md``):
 - a *collapsed* quad (P3 == P2 exactly) is scored as the triangle P0 P1 P2 for the angles,
   equiangle skew, condition, Jacobian and scaled Jacobian;
 - a quad with a zero-length edge scores min angle 360, max angle 0, scaled Jacobian 0, shape 0;
+- minima and maxima are C's fmin / fmax, which skip NaN: a corner whose cosine rounds past +-1
+  drops out of the angles, and 0 / 0 (e.g. the aspect ratio of a point) becomes -1e30;
 - every metric ignores orientation: a clockwise square scores like a counter-clockwise one.
 
 So :func:`quality` adds ``valid`` (all four corner cross products N_i . z > 0, i.e. counter-clockwise
