@@ -6,7 +6,7 @@
     ('quad9', 9)
 """
 
-from . import errors
+from . import errors, io
 from .api import coarse_mesh, mesh
 from .batch import mesh_many
 from .check import check
@@ -15,7 +15,10 @@ from .errors import AutoquadError
 from .front import manual
 from .geometry import Domain, as_domain
 from .mesh import Mesh
+from .plot import plot
+from .quality import Quality, quality
 from .refine import align, refine
+from .report import write_report
 from .upgrade import upgrade
 
 __version__ = "0.1.0"
@@ -25,15 +28,20 @@ __all__ = [
     "Domain",
     "KINDS",
     "Mesh",
+    "Quality",
     "align",
     "as_domain",
     "check",
     "coarse_mesh",
     "element",
     "errors",
+    "io",
     "manual",
     "mesh",
     "mesh_many",
+    "plot",
+    "quality",
     "refine",
     "upgrade",
+    "write_report",
 ]

@@ -31,7 +31,6 @@ import multiprocessing
 import os
 import pickle
 import time
-import zipfile
 from collections import deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -42,11 +41,12 @@ from typing import Callable
 import numpy as np
 
 from .api import coarse_mesh, mesh
-from .batch_sources import Feature, output_names, read_features, to_geometry
-from .check import corner_cross
+from .batch_sources import Feature, output_names, read_features, to_domain
 from .elements import element
 from .errors import AutoquadError, FormatError, OptionError
+from .io import formats_holding, write
 from .mesh import Mesh
+from .quality import corner_quality
 from .refine import division_counts
 
 __all__ = [
@@ -63,7 +63,7 @@ __all__ = [
 DEFAULT_MAX_ELEMENTS = 1_000_000
 MESH_OPTIONS = ("kind", "divisions", "front", "min_angle", "max_area")
 PROPERTY_OPTIONS = ("kind", "divisions", "min_angle", "max_area")
-FORMATS = ("npz",)
+FORMATS = ("npz", "msh", "vtu", "json")
 MARKERS = ".autoquad"
 SUMMARY_FIELDS = (
     "index", "id", "source", "output", "status", "error_type", "error",
@@ -104,15 +104,10 @@ def estimate_size(coarse: Mesh, divisions, kind: str) -> tuple[int, int]:
 
 
 def min_scaled_jacobian(mesh: Mesh) -> float:
-    """Smallest corner scaled Jacobian (Verdict, signed against +z) over all elements of ``mesh``.
-
-    Stand-in until autoquad.quality lands: (L_{k-1} x L_k) / (|L_{k-1}| |L_k|) at every corner.
-    """
+    """Smallest Verdict scaled Jacobian over the elements of ``mesh`` (NaN for no elements)."""
     if mesh.n_cells == 0:
         return float("nan")
-    p = mesh.points[mesh.corners]  # (M, 4, 2)
-    edge = np.linalg.norm(np.roll(p, -1, axis=1) - p, axis=2)  # |L_k|, L_k from corner k to k+1
-    return float(np.min(corner_cross(mesh.points, mesh.corners) / (edge * np.roll(edge, 1, axis=1))))
+    return float(corner_quality(mesh.points[mesh.corners])["scaled_jacobian"].min())
 
 
 def _mesh_feature(geometry, options: dict, max_elements: int) -> Mesh:
@@ -219,11 +214,13 @@ def _run_task(task: _Task) -> Result:
         return result
     start = time.perf_counter()
     try:
-        geometry = to_geometry(feat.geometry, feat.source or f"feature {feat.index}")
-        made = _mesh_feature(geometry, task.options, task.max_elements)
+        if task.path is not None:
+            _require_format(task.options.get("kind", "quad4"), Path(task.path).suffix)
+        domain = to_domain(feat.geometry, feat.properties)
+        made = _mesh_feature(domain, task.options, task.max_elements)
         result.seconds = time.perf_counter() - start
         if task.path is not None:
-            _write_atomic(made, Path(task.path))
+            write(made, task.path)
             result.output = Path(task.path).name
         else:
             result.mesh = made
@@ -244,28 +241,14 @@ def _run_chunk(tasks: list[_Task]) -> list[Result]:
 # writing
 
 
-def _write_npz(made: Mesh, path: Path) -> None:
-    """Stand-in for autoquad.io.write: points, cells and kind, as a byte-reproducible .npz."""
-    arrays = {"points": made.points, "cells": made.cells, "kind": np.array(made.kind)}
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_STORED) as archive:
-        for name, array in arrays.items():
-            buffer = io.BytesIO()
-            np.lib.format.write_array(buffer, np.asarray(array), allow_pickle=False)
-            archive.writestr(zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0)), buffer.getvalue())
-
-
-def _write_atomic(made: Mesh, path: Path) -> None:
-    """Write ``made`` to ``path`` through a temporary file in the same folder and os.replace."""
-    tmp = path.with_name(f".{path.stem}.tmp-{os.getpid()}{path.suffix}")
-    try:
-        _write_npz(made, tmp)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+def _require_format(kind: str, suffix: str) -> None:
+    holding = formats_holding(kind)
+    if suffix not in holding:
+        raise FormatError(f"format {suffix[1:]}: cannot hold {kind} elements; formats that can: {', '.join(holding)}")
 
 
 def _write_text_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(text, encoding="utf-8")
     os.replace(tmp, path)
 
@@ -486,7 +469,7 @@ def _load_marker(path: Path, key: str, output: Path) -> dict | None:
 def _clean_temporaries(out: Path) -> None:
     """Remove temporary files left by a run that was killed while writing."""
     for folder in (out, out / MARKERS):
-        for tmp in folder.glob(".*.tmp-*"):
+        for tmp in folder.glob(".*.tmp"):
             tmp.unlink(missing_ok=True)
 
 

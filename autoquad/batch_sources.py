@@ -18,9 +18,10 @@ import numpy as np
 import shapely
 import shapely.geometry
 
-from .errors import AutoquadError, EmptyGeometryError, InputError, ParseError, TooFewVerticesError
+from .errors import AutoquadError, EmptyGeometryError, InputError, ParseError
+from .geometry import Domain, as_domain
 
-__all__ = ["Feature", "read_features", "to_geometry", "output_names"]
+__all__ = ["Feature", "read_features", "to_domain", "output_names"]
 
 GEOJSON_SUFFIXES = (".geojson", ".json")
 FOLDER_SUFFIXES = (*GEOJSON_SUFFIXES, ".wkt")
@@ -61,31 +62,19 @@ class Feature:
         return hashlib.sha256(data).hexdigest()
 
 
-def to_geometry(raw, where: str):
-    """A non-empty shapely geometry from GeoJSON / WKT / WKB; other inputs (shapely, arrays) unchanged."""
+def to_domain(raw, properties: dict | None = None) -> Domain:
+    """The validated Domain of a Feature's geometry (WKB bytes, or anything as_domain reads).
+
+    ``properties`` may name rings and edges (``ring_names``, ``edge_names``) as for as_domain.
+    """
     if raw is None:
-        raise EmptyGeometryError(f"{where}: expected a geometry, got none (null)")
-    try:
-        if isinstance(raw, dict):
-            geom = shapely.geometry.shape(raw)
-        elif isinstance(raw, str):
-            geom = shapely.from_wkt(raw)
-        elif isinstance(raw, bytes):
-            geom = shapely.from_wkb(raw)
-        else:
-            return raw
-    except (shapely.errors.ShapelyError, ValueError, TypeError, KeyError, IndexError, AttributeError) as exc:
-        raise ParseError(f"{where}: expected a valid geometry, got {type(exc).__name__}: {exc}") from None
-    if geom.is_empty:
-        raise EmptyGeometryError(f"{where}: expected a non-empty geometry, got an empty {geom.geom_type}")
-    for part, poly in enumerate(getattr(geom, "geoms", [geom]) if "Polygon" in geom.geom_type else []):
-        for ring, coords in enumerate([poly.exterior, *poly.interiors]):
-            if len(coords.coords) < 4:
-                raise TooFewVerticesError(
-                    f"{where}: expected rings of at least 3 distinct vertices, got {max(len(coords.coords) - 1, 0)} "
-                    f"in ring {ring} of polygon {part}"
-                )
-    return geom
+        raise EmptyGeometryError("expected a geometry, got none (null)")
+    if isinstance(raw, bytes):
+        try:
+            raw = shapely.from_wkb(raw)
+        except shapely.errors.ShapelyError as exc:
+            raise ParseError(f"expected a WKB geometry, got bytes that do not parse: {exc}") from None
+    return as_domain(raw, properties=properties)
 
 
 def _feature_id(feature: dict):

@@ -52,37 +52,14 @@ def made_up(n):
     return out
 
 
-def repeats_no_vertex(geometry) -> bool:
-    """True when no part of a (Multi)Polygon lists the same vertex twice (rings not closed).
-
-    Shewchuk's Triangle, as the core calls it, reads freed memory on repeated vertices (a hole
-    touching its shell, ...): it may crash or not depending on the process's history, so tests
-    that compare two runs use features without repeated vertices (see the batch report).
-    """
-    try:
-        geom = shape(geometry)
-    except (ValueError, AttributeError, shapely.errors.ShapelyError):
-        return True  # refused while reading, before Triangle
-    if geom.geom_type not in ("Polygon", "MultiPolygon"):
-        return True
-    for part in getattr(geom, "geoms", [geom]):
-        coords = np.concatenate([np.asarray(r.coords)[:-1] for r in [part.exterior, *part.interiors]])
-        if len(np.unique(coords, axis=0)) != len(coords):
-            return False
-    return True
-
-
-def comparable_parcels(max_vertices=300):
-    """Parcels without repeated vertices and with at most ``max_vertices`` (quick to mesh finely)."""
-    return [
-        f for f in load_parcels()
-        if repeats_no_vertex(f["geometry"]) and len(json.dumps(f["geometry"]).split(",")) <= 2 * max_vertices
-    ]
+def small_parcels(summary, max_elements=3000):
+    """Parcels that failed or made at most ``max_elements`` quad4 in ``summary`` (quick to redo finely)."""
+    small = {r.id for r in summary.results if r.status == "failed" or r.n_elements <= max_elements}
+    return [f for f in load_parcels() if f["properties"]["id"] in small]
 
 
 def read_back(path):
-    data = np.load(path)
-    return Mesh(data["points"], data["cells"], str(data["kind"]))
+    return autoquad.io.read(path)
 
 
 def outputs(folder):
@@ -155,9 +132,10 @@ def test_memory_guard_refuses_above_the_limit_and_names_both():
 
 
 class Crash:
-    """A 'geometry' that kills the worker process when autoquad reads its coordinates."""
+    """A 'geometry' that kills the worker process when autoquad reads it."""
 
-    def __array__(self, *args, **kwargs):
+    @property
+    def __geo_interface__(self):
         os._exit(9)
 
 
@@ -303,8 +281,8 @@ def test_rerun_skips_complete_outputs_and_redoes_changed_ones(tmp_path):
     assert run_batch([src], tmp_path / "out", jobs=0, kind="quad4", force=True).counts()["ok"] == 6
 
 
-def test_results_do_not_depend_on_jobs(tmp_path):
-    feats = comparable_parcels()[::3][:80]
+def test_results_do_not_depend_on_jobs(tmp_path, parcels_run):
+    feats = small_parcels(parcels_run[0])[::3][:80]
     src = write_collection(tmp_path / "in.geojson", feats)
     one = run_batch([src], tmp_path / "one", jobs=1, kind="quad9", divisions=2)
     two = run_batch([src], tmp_path / "two", jobs=2, kind="quad9", divisions=2)
@@ -357,7 +335,7 @@ def test_cli_max_elements(tmp_path, capsys):
 
 def test_kill_and_rerun_gives_the_uninterrupted_outputs(tmp_path):
     src = write_collection(tmp_path / "in.geojson", made_up(200))
-    args = ["batch", str(src), "--kind", "quad9", "--divisions", "3", "--quiet"]
+    args = ["batch", str(src), "--kind", "quad9", "--divisions", "2", "--quiet"]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(
         [sys.executable, "-m", "autoquad.cli", *args, "--out", str(tmp_path / "killed"), "--jobs", "2"],
@@ -380,13 +358,13 @@ def test_kill_and_rerun_gives_the_uninterrupted_outputs(tmp_path):
     assert main([*args, "--out", str(tmp_path / "whole"), "--jobs", "2"]) == 0
     assert_same_outputs(tmp_path / "killed", tmp_path / "whole")
     assert comparable_rows(tmp_path / "killed") == comparable_rows(tmp_path / "whole")
-    assert not list((tmp_path / "killed").glob(".*.tmp-*"))
+    assert not list((tmp_path / "killed").glob(".*.tmp"))
 
 
-def test_dask_local_cluster_gives_the_same_outputs(tmp_path):
+def test_dask_local_cluster_gives_the_same_outputs(tmp_path, parcels_run):
     distributed = pytest.importorskip("distributed")
     dask = pytest.importorskip("dask")
-    feats = comparable_parcels()[1::9][:24] + made_up(4)
+    feats = small_parcels(parcels_run[0])[1::9][:24] + made_up(4)
     src = write_collection(tmp_path / "in.geojson", feats)
     here = run_batch([src], tmp_path / "here", jobs=0, kind="quad8", divisions=2)
     quick_failure = dask.config.set({"distributed.scheduler.allowed-failures": 0})  # no retries of a crash
