@@ -219,14 +219,14 @@ def _run_task(task: _Task) -> Result:
         domain = to_domain(feat.geometry, feat.properties)
         made = _mesh_feature(domain, task.options, task.max_elements)
         result.seconds = time.perf_counter() - start
+        result.n_elements, result.n_nodes = made.n_cells, made.n_points
+        result.min_scaled_jacobian = min_scaled_jacobian(made)
         if task.path is not None:
             write(made, task.path)
             result.output = Path(task.path).name
         else:
             result.mesh = made
         result.status = "ok"
-        result.n_elements, result.n_nodes = made.n_cells, made.n_points
-        result.min_scaled_jacobian = min_scaled_jacobian(made)
     except Exception as exc:  # one bad feature never stops the batch
         result.seconds = time.perf_counter() - start
         result.error = _portable(exc)
@@ -489,7 +489,7 @@ def run_batch(
     """Mesh every feature of ``inputs`` into ``out`` (one file each) plus summary.json / summary.csv.
 
     inputs      paths: GeoJSON files, folders of .geojson / .wkt files, vector files (pyogrio)
-    format      output format of each mesh (npz)
+    format      file format of each mesh: npz, msh, vtu or json (written by autoquad.io.write)
     force       redo every feature, even those complete from an earlier run
     properties  take kind, divisions, min_angle, max_area from each feature's properties
     jobs, max_elements, dask, progress, options: as for :func:`mesh_many`; with ``dask``, the

@@ -378,3 +378,26 @@ def test_dask_local_cluster_gives_the_same_outputs(tmp_path, parcels_run):
     assert 0 < here.counts()["ok"] < len(feats)
     assert comparable_rows(tmp_path / "here") == comparable_rows(tmp_path / "dask")
     assert_same_outputs(tmp_path / "here", tmp_path / "dask")
+
+
+@pytest.mark.parametrize("fmt", ["msh", "vtu", "json"])
+def test_other_formats_read_back_the_same_mesh(tmp_path, fmt):
+    src = write_collection(tmp_path / "in.geojson", made_up(2))
+    summary = run_batch([src], tmp_path / "out", jobs=0, format=fmt, kind="quad9")
+    assert summary.exit_code == 0
+    npz = run_batch([src], tmp_path / "npz", jobs=0, kind="quad9")
+    for r in summary.results:
+        m, ref = read_back(tmp_path / "out" / r.output), read_back(tmp_path / "npz" / f"{r.id}.npz")
+        assert r.output == f"{r.id}.{fmt}" and m.kind == "quad9"
+        np.testing.assert_allclose(m.points, ref.points)
+        np.testing.assert_array_equal(m.cells, ref.cells)
+
+
+def test_a_kind_the_format_cannot_hold_fails_before_meshing(tmp_path):
+    src = write_collection(tmp_path / "in.geojson", made_up(2))
+    summary = run_batch([src], tmp_path / "out", jobs=0, format="msh", kind="quad17")
+    assert [type(r.error).__name__ for r in summary.results] == ["FormatError", "FormatError"]
+    assert "quad17" in str(summary.results[0].error) and ".npz" in str(summary.results[0].error)
+    assert not list((tmp_path / "out").glob("*.msh"))
+    with pytest.raises(autoquad.errors.FormatError, match="xyz"):
+        run_batch([src], tmp_path / "out", format="xyz")
