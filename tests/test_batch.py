@@ -401,3 +401,16 @@ def test_a_kind_the_format_cannot_hold_fails_before_meshing(tmp_path):
     assert not list((tmp_path / "out").glob("*.msh"))
     with pytest.raises(autoquad.errors.FormatError, match="xyz"):
         run_batch([src], tmp_path / "out", format="xyz")
+
+
+def test_progress_bar_draws_one_line_and_ends_it():
+    import io
+
+    from autoquad.cli import _progress_bar
+
+    stream = io.StringIO()
+    draw = _progress_bar(stream)
+    results = mesh_many([DOMAINS["ninegon"], None], jobs=0, progress=draw)
+    text = stream.getvalue()
+    assert text.count("\r") == 2 and text.endswith("\n") and "2/2" in text
+    assert [r.status for r in results] == ["ok", "failed"] and "failed" in text.splitlines()[-1]
