@@ -47,7 +47,8 @@ class Feature:
     error: AutoquadError | None = None
 
     def digest(self) -> str:
-        """sha256 of the feature's geometry (hex); the same geometry always gives the same digest."""
+        """sha256 (hex) of the feature's geometry and properties (properties may name rings and
+        edges, so they shape the output); the same feature always gives the same digest."""
         raw = self.geometry
         if isinstance(raw, bytes):
             data = raw
@@ -59,7 +60,8 @@ class Feature:
             data = shapely.to_wkb(raw)
         else:
             data = np.asarray(raw, dtype=float).tobytes()
-        return hashlib.sha256(data).hexdigest()
+        properties = json.dumps(self.properties, sort_keys=True, default=str).encode()
+        return hashlib.sha256(hashlib.sha256(data).digest() + properties).hexdigest()
 
 
 def to_domain(raw, properties: dict | None = None) -> Domain:

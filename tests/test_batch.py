@@ -273,6 +273,11 @@ def test_rerun_skips_complete_outputs_and_redoes_changed_ones(tmp_path):
     write_collection(src, feats)
     changed = run_batch([src], tmp_path / "out", jobs=0, kind="quad9")
     assert [r.status for r in changed.results] == ["skipped", "skipped", "ok", "skipped", "skipped", "skipped"]
+    feats[4]["properties"] = {"ring_names": ["shell", "the hole"]}  # names the boundary tags
+    write_collection(src, feats)
+    renamed = run_batch([src], tmp_path / "out", jobs=0, kind="quad9")
+    assert [r.status for r in renamed.results].count("ok") == 1 and renamed.results[4].status == "ok"
+    assert read_back(tmp_path / "out" / "p4.npz").ring_names == ("shell", "the hole")
     other_kind = run_batch([src], tmp_path / "out", jobs=0, kind="quad4")
     assert [r.status for r in other_kind.results] == ["ok"] * 6
     (tmp_path / "out" / "p1.npz").write_bytes(b"truncated")
