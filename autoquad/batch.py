@@ -11,8 +11,8 @@ Guarantees:
   After each output, a done-marker ``OUT/.autoquad/<name>.json`` records the digest of the
   feature and its options; a rerun skips features whose marker matches and whose output exists
   with the recorded size, and redoes every other feature. The marker of a feature is removed
-  before it is redone, so a run killed at any moment and started again ends with the outputs of
-  an uninterrupted run.
+  before it is redone, and a feature that fails keeps no output, so a run killed at any moment
+  and started again ends with the outputs of an uninterrupted run.
 - Results depend only on the feature and its options, never on ``jobs`` or scheduling.
 
 Worker crashes: tasks go out in small chunks, at most ``2 * jobs`` at a time. When a worker dies
@@ -490,7 +490,9 @@ def run_batch(
 
     inputs      paths: GeoJSON files, folders of .geojson / .wkt files, vector files (pyogrio)
     format      file format of each mesh: npz, msh, vtu or json (written by autoquad.io.write)
-    force       redo every feature, even those complete from an earlier run
+    force       redo every feature, even those complete from an earlier run (a feature is complete
+                when its geometry, properties, options and format are unchanged; the element limit
+                alone does not count: a mesh already made is kept)
     properties  take kind, divisions, min_angle, max_area from each feature's properties
     jobs, max_elements, dask, progress, options: as for :func:`mesh_many`; with ``dask``, the
     workers write into ``out``, which must be on a file system they share.
@@ -510,13 +512,17 @@ def run_batch(
     results: dict[int, Result] = {}
     todo: list[_Task] = []
     keys: dict[int, str] = {}
+    paths: dict[int, Path] = {}
     for feat, name in zip(feats, names):
+        path, marker_path = out / f"{name}.{format}", out / MARKERS / f"{name}.json"
+        paths[feat.index] = path
         try:
             opts = _options_from(feat.properties, base, feat.source) if properties else base
         except OptionError as exc:
+            marker_path.unlink(missing_ok=True)
+            path.unlink(missing_ok=True)
             results[feat.index] = Result(feat.index, feat.id, "failed", feat.source, error=exc)
             continue
-        path, marker_path = out / f"{name}.{format}", out / MARKERS / f"{name}.json"
         keys[feat.index] = key = _digest(feat, opts, format)
         marker = None if force else _load_marker(marker_path, key, path)
         if marker is not None:
@@ -532,13 +538,17 @@ def run_batch(
     done_before = len(results)
 
     def emit(r: Result) -> None:
+        """Record a result: a done-marker after an ok output; a failed feature keeps no output."""
+        path = paths[r.index]
         if r.status == "ok":
             marker = {
-                "key": keys[r.index], "output": r.output, "bytes": (out / r.output).stat().st_size,
+                "key": keys[r.index], "output": r.output, "bytes": path.stat().st_size,
                 "n_elements": r.n_elements, "n_nodes": r.n_nodes,
                 "min_scaled_jacobian": r.min_scaled_jacobian, "seconds": r.seconds,
             }
-            _write_text_atomic(out / MARKERS / f"{Path(r.output).stem}.json", json.dumps(marker))
+            _write_text_atomic(out / MARKERS / f"{path.stem}.json", json.dumps(marker))
+        else:
+            path.unlink(missing_ok=True)  # left by an earlier run with other options
         results[r.index] = r
         if progress is not None:
             progress(len(results) - done_before, len(todo), r)

@@ -284,6 +284,8 @@ def test_rerun_skips_complete_outputs_and_redoes_changed_ones(tmp_path):
     forced = run_batch([src], tmp_path / "out", jobs=0, kind="quad4")
     assert [r.status for r in forced.results].count("ok") == 1
     assert run_batch([src], tmp_path / "out", jobs=0, kind="quad4", force=True).counts()["ok"] == 6
+    refused = run_batch([src], tmp_path / "out", jobs=0, kind="quad4", max_elements=1, force=True)
+    assert refused.counts()["failed"] == 6 and not list((tmp_path / "out").glob("*.npz"))
 
 
 def test_results_do_not_depend_on_jobs(tmp_path, parcels_run):
