@@ -58,7 +58,15 @@ def edge_table(corners: np.ndarray, n_points: int | None = None) -> EdgeTable:
     hi = np.maximum(ends[..., 0], ends[..., 1])
     base = np.int64(n_points if n_points is not None else (int(corners.max()) + 1 if m else 1))
     keys = (lo * base + hi).ravel()
-    uniq, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+    order = np.argsort(keys, kind="stable")  # timsort: fast on the runs structured meshes have
+    ordered = keys[order]
+    new_edge = np.empty(len(keys), dtype=bool)
+    new_edge[:1] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=new_edge[1:])
+    inverse = np.empty(len(keys), dtype=np.int64)
+    inverse[order] = np.cumsum(new_edge) - 1
+    uniq = ordered[new_edge]
+    counts = np.bincount(inverse, minlength=len(uniq))
     edges = np.stack([uniq // base, uniq % base], axis=1)
     return EdgeTable(
         edges=edges,
