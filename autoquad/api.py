@@ -8,30 +8,47 @@ from .check import check as check_mesh
 from .errors import OptionError
 from .front import FRONTS
 from .geometry import as_domain
+from .lattice import lattice_mesh
 from .mesh import Mesh
 from .refine import align, division_counts
-from .lattice import lattice_mesh
+from .sizing import chord_counts, coarse_spacing
+from .smooth import smooth as smooth_mesh
 
 __all__ = ["mesh", "coarse_mesh"]
 
 
-def coarse_mesh(geometry, front: str = "split", min_angle: float = 30.0, max_area: float | None = None) -> Mesh:
-    """The coarse all-quad decomposition of ``geometry`` made by the front stage ``front``."""
+def coarse_mesh(
+    geometry,
+    front: str = "split",
+    min_angle: float = 30.0,
+    max_area: float | None = None,
+    *,
+    spacing=None,
+    smooth: bool = False,
+) -> Mesh:
+    """The coarse all-quad decomposition of ``geometry`` made by the front stage ``front``.
+
+    spacing  the front's triangle edge length (number or callable of positions (P, 2)), or None
+    smooth   move the coarse nodes towards square quads (:func:`autoquad.smooth.smooth`)
+    """
     try:
         make = FRONTS[front]
     except KeyError:
         raise OptionError(f"front: expected one of {', '.join(FRONTS)}, got {front!r}") from None
-    return make(as_domain(geometry), min_angle=min_angle, max_area=max_area)
+    coarse = make(as_domain(geometry), min_angle=min_angle, max_area=max_area, spacing=spacing)
+    return smooth_mesh(coarse) if smooth else coarse
 
 
 def mesh(
     geometry,
     kind: str = "quad4",
-    divisions=1,
+    divisions=None,
     *,
+    size=None,
     front: str = "split",
     min_angle: float = 30.0,
     max_area: float | None = None,
+    smooth: bool = True,
     check: bool = True,
 ) -> Mesh:
     """Mesh ``geometry`` with conforming, convex, counter-clockwise quadrilaterals of ``kind``.
@@ -39,16 +56,31 @@ def mesh(
     geometry   shapely (Multi)Polygon, WKT, GeoJSON (str or dict), a path to .wkt/.geojson/.json,
                or an (n, 2) array of vertices
     kind       quad4, quad8, quad9, quad12, quad16, quad17 or quad25
-    divisions  N (every coarse quad N x N) or (m, n) where the coarse mesh allows it
-    front      "split" (triangles into three quads)
+    divisions  N (every coarse quad N x N) or (m, n) where the coarse mesh allows it; default 1
+    size       target element edge length instead of divisions: a number, or a callable of
+               positions (P, 2) -> (P,) for a graded mesh; default the input's ``size`` property.
+               Counts are chosen per chord of the coarse mesh, so the mesh stays conforming
+    front      "split" (triangles into three quads) or "pair" (triangles matched into quads,
+               then every quad into four: near-square coarse quads)
     min_angle  minimum triangle angle of the constrained triangulation, degrees
     max_area   maximum triangle area of the triangulation (finer coarse mesh)
+    smooth     smooth the coarse mesh first (boundary nodes stay on their input edges)
     check      run :func:`autoquad.check` on the result (on by default)
     """
-    coarse = coarse_mesh(geometry, front=front, min_angle=min_angle, max_area=max_area)
-    m, n = division_counts(divisions, coarse.n_cells)
-    if not isinstance(divisions, numbers.Integral) and (m != n).any():
-        coarse = align(coarse)
+    domain = as_domain(geometry)
+    if size is None and divisions is None:
+        size = domain.properties.get("size")
+    if size is not None and divisions is not None:
+        raise OptionError(f"expected divisions or size, not both; got divisions={divisions!r}, size={size!r}")
+    spacing = None if size is None or max_area is not None else coarse_spacing(domain, size)
+    coarse = coarse_mesh(domain, front=front, min_angle=min_angle, max_area=max_area, spacing=spacing, smooth=smooth)
+    if size is not None:
+        m, n = chord_counts(coarse, size)
+    else:
+        divisions = 1 if divisions is None else divisions
+        m, n = division_counts(divisions, coarse.n_cells)
+        if not isinstance(divisions, numbers.Integral) and (m != n).any():
+            coarse = align(coarse)
     result = lattice_mesh(coarse, m, n, kind)
     if check:
         check_mesh(result)

@@ -17,18 +17,45 @@ Boundary edges carry the input ring and input edge they lie on (Triangle's segme
 from __future__ import annotations
 
 import numpy as np
+import shapely
 import triangle
 
 from .errors import OptionError
 from .geometry import Domain, as_domain
 from .mesh import Mesh, edge_table
+from .pairing import match_triangles
+from .sizing import size_at
 
-__all__ = ["triangulate", "split", "manual", "FRONTS"]
+__all__ = ["triangulate", "lattice_seeds", "split", "pair", "manual", "FRONTS"]
 
 MARKER_OFFSET = 2  # Triangle reserves markers 0 and 1
 
 
-def _pslg(domain: Domain, part: int):
+def _resample(coords: np.ndarray, spacing) -> tuple[np.ndarray, np.ndarray]:
+    """Ring vertices (n, 2) with every edge cut into pieces of about ``spacing``.
+
+    ``spacing``: None (edges kept), a number, or a callable of positions (P, 2) -> (P,).
+    Returns the points (n', 2) and the input edge each piece starting there lies on (n',).
+    """
+    n = len(coords)
+    if spacing is None:
+        return coords, np.arange(n)
+    start, vec = coords, np.roll(coords, -1, axis=0) - coords
+    length = np.linalg.norm(vec, axis=1)
+    if callable(spacing):
+        probe = np.linspace(0.0, 1.0, 5)
+        along = start[:, None, :] + probe[None, :, None] * vec[:, None, :]
+        local = size_at(spacing, along.reshape(-1, 2)).reshape(n, -1).min(axis=1)
+        pieces = np.maximum(1, np.ceil(length / local - 0.25)).astype(np.int64)
+    else:
+        pieces = np.maximum(1, np.rint(length / spacing)).astype(np.int64)
+    edge = np.repeat(np.arange(n), pieces)
+    step = np.arange(len(edge)) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+    t = (step / pieces[edge])[:, None]
+    return start[edge] + t * vec[edge], edge
+
+
+def _pslg(domain: Domain, part: int, spacing=None):
     """Vertices, segments, segment ids (global ring, edge) and hole points of one part."""
     rings = domain.rings()
     first_ring = next(r for r, (p, _) in enumerate(rings) if p == part)
@@ -37,12 +64,13 @@ def _pslg(domain: Domain, part: int):
     for r, (p, coords) in enumerate(rings):
         if p != part:
             continue
+        coords, source = _resample(coords, spacing)
         n = len(coords)
         verts.append(coords)
         local = np.arange(n)
         segs.append(offset + np.stack([local, (local + 1) % n], axis=1))
         ring_ids.append(np.full(n, r))
-        edge_ids.append(local)
+        edge_ids.append(source)
         offset += n
     poly = domain.polygon.geoms[part]
     holes = np.array([np.asarray(h.representative_point().coords[0]) for h in map(type(poly), poly.interiors)])
@@ -56,8 +84,55 @@ def _pslg(domain: Domain, part: int):
     )
 
 
-def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None):
+def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 0.7) -> np.ndarray:
+    """Square-lattice points (P, 2) of pitch ``spacing`` inside one part, for a pairing front.
+
+    The lattice is turned to the rings' dominant direction modulo 90 degrees (the length-weighted
+    mean of 4 x edge angle) and anchored at the start of the longest edge, so a Delaunay
+    triangulation of it is right isosceles triangles that pair into squares aligned with the
+    boundary. Points closer than ``clearance * spacing`` to the boundary are dropped.
+    """
+    poly = domain.polygon.geoms[part]
+    rings = [np.asarray(r.coords) for r in [poly.exterior, *poly.interiors]]
+    vec = np.concatenate([np.diff(r, axis=0) for r in rings])
+    start = np.concatenate([r[:-1] for r in rings])
+    length = np.linalg.norm(vec, axis=1)
+    turn = 0.25 * np.angle(np.sum(length * np.exp(4j * np.arctan2(vec[:, 1], vec[:, 0]))))
+    axis_u = np.array([np.cos(turn), np.sin(turn)])
+    axis_v = np.array([-axis_u[1], axis_u[0]])
+    origin = start[np.argmax(length)]
+    local = (start - origin) @ np.stack([axis_u, axis_v], axis=1)
+    lo = np.floor(local.min(axis=0) / spacing)
+    hi = np.ceil(local.max(axis=0) / spacing)
+    i, j = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1), indexing="ij")
+    xy = origin + spacing * (i.reshape(-1, 1) * axis_u + j.reshape(-1, 1) * axis_v)
+    inside = shapely.contains_xy(poly, xy[:, 0], xy[:, 1])
+    xy = xy[inside]
+    far = shapely.distance(poly.boundary, shapely.points(xy)) > clearance * spacing
+    return xy[far]
+
+
+def _refine_to_size(out: dict, size, min_angle: float, steiner_cap: int) -> dict:
+    """Refine a Triangle result until triangle areas are at most those of equilateral ones of ``size``."""
+    for _ in range(8):
+        tri_xy = out["vertices"][out["triangles"]]
+        d1, d2 = tri_xy[:, 1] - tri_xy[:, 0], tri_xy[:, 2] - tri_xy[:, 0]
+        area = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+        target = 0.25 * np.sqrt(3.0) * size_at(size, tri_xy.mean(axis=1)) ** 2
+        if (area <= 1.5 * target).all():
+            break
+        out = dict(out, triangle_max_area=np.where(area > 1.5 * target, target, -1.0))
+        out = triangle.triangulate(out, f"rpq{min_angle:g}aS{steiner_cap}Q")
+    return out
+
+
+def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None, spacing=None, seeds: bool = False):
     """Constrained quality triangulation of every part of ``domain``.
+
+    spacing    None, a target triangle edge length, or a callable of positions (P, 2) -> (P,):
+               the boundary is cut to it and triangles are refined to it (a callable grades)
+    seeds      with a number ``spacing``: start from a square lattice of that pitch (see
+               :func:`lattice_seeds`), so that triangles pair into squares
 
     Returns points (N, 2), triangles (T, 3) CCW, and for the triangle edges on the boundary:
     seg_edges (S, 2), seg_ring (S,), seg_edge (S,). Parts are triangulated apart, so parts that
@@ -66,11 +141,17 @@ def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None):
     domain = as_domain(domain)
     if not 0.0 < min_angle <= 34.0:
         raise OptionError(f"min_angle: expected a value in (0, 34] degrees, got {min_angle}")
+    if spacing is not None and not callable(spacing) and not (np.isfinite(spacing) and spacing > 0):
+        raise OptionError(f"spacing: expected a positive number or a callable, got {spacing!r}")
     points, tris, seg_edges, seg_ring, seg_edge = [], [], [], [], []
     offset = 0
     for part in range(len(domain.polygon.geoms)):
-        verts, segs, ring_ids, edge_ids, holes, _ = _pslg(domain, part)
+        verts, segs, ring_ids, edge_ids, holes, _ = _pslg(domain, part, spacing)
         steiner_cap = 50 * len(verts) + 20000
+        if seeds and spacing is not None and not callable(spacing):
+            inner = lattice_seeds(domain, part, float(spacing))
+            steiner_cap += len(inner)
+            verts = np.concatenate([verts, inner])
         opts = f"pq{min_angle:g}S{steiner_cap}Q"
         if max_area is not None:
             opts += f"a{max_area:.17g}"
@@ -78,6 +159,8 @@ def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None):
         if len(holes):
             pslg["holes"] = holes
         out = triangle.triangulate(pslg, opts)
+        if callable(spacing):
+            out = _refine_to_size(out, spacing, min_angle, steiner_cap)
         source = out["segment_markers"].ravel() - MARKER_OFFSET
         points.append(out["vertices"])
         tris.append(out["triangles"] + offset)
@@ -99,44 +182,50 @@ def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None):
     )
 
 
-def _triangle_edges(tris: np.ndarray, n_points: int):
-    """Unique edges of triangles: keys (E,), and the edge id of each triangle side (T, 3)."""
-    ends = tris[:, [[0, 1], [1, 2], [2, 0]]]
-    keys = np.minimum(ends[..., 0], ends[..., 1]) * n_points + np.maximum(ends[..., 0], ends[..., 1])
-    uniq, inverse = np.unique(keys.ravel(), return_inverse=True)
-    return uniq, inverse.reshape(-1, 3)
+def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edge) -> Mesh:
+    r"""All-quad mesh: every quad into four and every triangle into three, midpoints shared.
 
+    Quads (Q, 4) and triangles (T, 3) are CCW over ``points`` (N, 2) and together cover the domain
+    conformingly; the segments (S, 2) are the boundary edges with their ring and input edge. Node
+    numbering: [points | one midpoint per side | quad centres | triangle centroids]::
 
-def split(domain, min_angle: float = 30.0, max_area: float | None = None) -> Mesh:
-    """Coarse all-quad mesh: triangulate, then split every triangle into three quads."""
-    domain = as_domain(domain)
-    points, tris, seg_edges, seg_ring, seg_edge = triangulate(domain, min_angle, max_area)
-    n, t = len(points), len(tris)
-    keys, tri_edge = _triangle_edges(tris, n)
+        d --- m_cd --- c          quad (a, b, c, d) gives (a, m_ab, g, m_da), (b, m_bc, g, m_ab),
+        |      |       |                                  (c, m_cd, g, m_bc), (d, m_da, g, m_cd)
+        m_da - g ---- m_bc        (g the mean of the corners); a triangle gives three as in
+        |      |       |          :func:`split`. Every sub-quad of a convex quad is convex.
+        a --- m_ab --- b
+    """
+    n = len(points)
+    sides = np.concatenate([quads[:, [[0, 1], [1, 2], [2, 3], [3, 0]]].reshape(-1, 2),
+                            tris[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2)])
+    side_keys = np.minimum(sides[:, 0], sides[:, 1]) * n + np.maximum(sides[:, 0], sides[:, 1])
+    keys, side_id = np.unique(side_keys, return_inverse=True)
+    mid = n + side_id
+    q_mid, t_mid = mid[: 4 * len(quads)].reshape(-1, 4), mid[4 * len(quads):].reshape(-1, 3)
+    q_centre = n + len(keys) + np.arange(len(quads))
+    t_centre = n + len(keys) + len(quads) + np.arange(len(tris))
+    pieces = []
+    for corners, mids, centre in ((quads, q_mid, q_centre), (tris, t_mid, t_centre)):
+        k = corners.shape[1]
+        around = [np.stack([corners[:, i], mids[:, i], centre, mids[:, (i - 1) % k]], axis=1) for i in range(k)]
+        pieces.append(np.stack(around, axis=1).reshape(-1, 4))
+    cells = np.concatenate(pieces)
     lo, hi = keys // n, keys % n
-    mid = n + tri_edge  # (T, 3): node id of the midpoint of side ab, bc, ca
-    centre = n + len(keys) + np.arange(t)
-    quads = np.stack(
-        [
-            np.stack([tris[:, 0], mid[:, 0], centre, mid[:, 2]], axis=1),
-            np.stack([tris[:, 1], mid[:, 1], centre, mid[:, 0]], axis=1),
-            np.stack([tris[:, 2], mid[:, 2], centre, mid[:, 1]], axis=1),
-        ],
-        axis=1,
-    ).reshape(-1, 4)
-    coords = np.concatenate([points, 0.5 * (points[lo] + points[hi]), points[tris].mean(axis=1)])
+    coords = np.concatenate(
+        [points, 0.5 * (points[lo] + points[hi]), points[quads].mean(axis=1), points[tris].mean(axis=1)]
+    )
 
-    # boundary: quad edges used once; the midpoint end tells which triangle edge they halve
-    table = edge_table(quads, len(coords))
+    # boundary: sub-quad edges used once; the midpoint end tells which side they halve
+    table = edge_table(cells, len(coords))
     cell, local = np.nonzero(table.counts[table.cell_edges] == 1)
-    b_edges = quads[cell[:, None], np.array([[0, 1], [1, 2], [2, 3], [3, 0]])[local]]
+    b_edges = cells[cell[:, None], np.array([[0, 1], [1, 2], [2, 3], [3, 0]])[local]]
     half_of = np.where(b_edges[:, 0] >= n, b_edges[:, 0], b_edges[:, 1]) - n
     seg_keys = np.minimum(seg_edges[:, 0], seg_edges[:, 1]) * n + np.maximum(seg_edges[:, 0], seg_edges[:, 1])
     order = np.argsort(seg_keys)
     where = order[np.searchsorted(seg_keys, keys[half_of], sorter=order)]
     return Mesh(
         coords,
-        quads,
+        cells,
         "quad4",
         boundary_edges=b_edges,
         boundary_ring=seg_ring[where],
@@ -145,6 +234,30 @@ def split(domain, min_angle: float = 30.0, max_area: float | None = None) -> Mes
         edge_names=domain.edge_names,
         domain=domain.polygon,
     )
+
+
+def split(domain, min_angle: float = 30.0, max_area: float | None = None, spacing=None) -> Mesh:
+    """Coarse all-quad mesh: triangulate, then split every triangle into three quads."""
+    domain = as_domain(domain)
+    points, tris, *segments = triangulate(domain, min_angle, max_area, spacing)
+    return _subdivide(domain, points, np.empty((0, 4), dtype=np.int64), tris, *segments)
+
+
+def pair(domain, min_angle: float = 30.0, max_area: float | None = None, spacing=None) -> Mesh:
+    """Coarse all-quad mesh: triangulate (from a square lattice), pair triangles, subdivide.
+
+    The triangles are matched into convex quads by :func:`autoquad.pairing.match_triangles`;
+    then every quad is cut into four and every unmatched triangle into three. Without
+    ``spacing`` (or ``max_area``) the pitch is chosen for about 100 squares over the domain.
+    """
+    domain = as_domain(domain)
+    if spacing is None and max_area is None:
+        spacing = float(np.sqrt(domain.polygon.area / 100.0))
+    elif spacing is None:
+        spacing = float(np.sqrt(2.0 * max_area))
+    points, tris, *segments = triangulate(domain, min_angle, max_area, spacing, seeds=True)
+    quads, left = match_triangles(points, tris)
+    return _subdivide(domain, points, quads, left, *segments)
 
 
 def manual(points, quads, domain=None) -> Mesh:
@@ -157,4 +270,4 @@ def manual(points, quads, domain=None) -> Mesh:
     return mesh.replace(domain=as_domain(domain).polygon)
 
 
-FRONTS = {"split": split}
+FRONTS = {"split": split, "pair": pair}

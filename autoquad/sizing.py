@@ -1,0 +1,104 @@
+r"""Size control: division counts per chord of a coarse quad mesh.
+
+A chord is a sequence of coarse quads joined through opposite edges. Quad q has two edge classes,
+{0, 2} (divided m times) and {1, 3} (divided n times); the graph whose nodes are (quad, class) and
+whose links are the shared edges has the chords as its connected components::
+
+    +----+----+----+      the three quads in a row form one chord through their vertical
+    | q0 | q1 | q2 |      edges (class {1, 3} of each); all its edges get the same count,
+    +----+----+----+      so the mesh stays conforming whatever count each chord gets.
+
+Every edge of a chord gets the largest count any of its edges asks for, round(length / size),
+size measured at the edge's midpoint, at least one.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+import shapely
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from .errors import OptionError
+from .mesh import Mesh
+
+__all__ = ["chords", "chord_counts", "coarse_spacing", "size_function", "size_at"]
+
+
+def chords(mesh: Mesh) -> tuple[np.ndarray, int]:
+    """Chord id of each quad's edge classes, (C, 2) (column 0: edges 0 and 2), and the chord count."""
+    table = mesh.edge_table
+    n_quads = mesh.n_cells
+    owner = np.argsort(table.cell_edges.ravel(), kind="stable")  # (4C,) slots grouped by edge
+    edge_of = table.cell_edges.ravel()[owner]
+    starts = np.flatnonzero(np.r_[True, edge_of[1:] != edge_of[:-1]])
+    shared = starts[table.counts[edge_of[starts]] == 2]
+    a, b = owner[shared], owner[shared + 1]  # slots 4 q + local of the two sides
+    node_a = 2 * (a // 4) + (a % 4) % 2
+    node_b = 2 * (b // 4) + (b % 4) % 2
+    graph = coo_matrix((np.ones(len(node_a)), (node_a, node_b)), shape=(2 * n_quads, 2 * n_quads))
+    count, label = connected_components(graph, directed=False)
+    return label.reshape(n_quads, 2), int(count)
+
+
+def size_function(size):
+    """A callable (P, 2) -> (P,) from a positive number or a callable; OptionError otherwise."""
+    if callable(size):
+        return size
+    if isinstance(size, numbers.Real) and not isinstance(size, bool) and np.isfinite(size) and size > 0:
+        value = float(size)
+        return lambda xy: np.full(len(xy), value)
+    raise OptionError(f"size: expected a positive number or a callable of positions (P, 2), got {size!r}")
+
+
+def size_at(size, xy: np.ndarray) -> np.ndarray:
+    """Evaluate a size callable at ``xy`` (P, 2); expects positive finite values (P,)."""
+    values = np.broadcast_to(np.asarray(size(xy), dtype=float), (len(xy),))
+    bad = ~(np.isfinite(values) & (values > 0))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise OptionError(
+            f"size: expected a positive finite size at every position, got {values[i]!r} at "
+            f"({xy[i, 0]:.6g}, {xy[i, 1]:.6g})"
+        )
+    return np.array(values)
+
+
+def chord_counts(mesh: Mesh, size) -> tuple[np.ndarray, np.ndarray]:
+    """Per-quad division counts (m (C,), n (C,)) giving edges of about ``size`` (number or callable)."""
+    size = size_function(size)
+    label, count = chords(mesh)
+    p = mesh.points[mesh.corners]  # (C, 4, 2)
+    vec = p[:, [1, 2, 3, 0]] - p
+    length = np.linalg.norm(vec, axis=2)
+    mid = (p + 0.5 * vec).reshape(-1, 2)
+    wanted = np.maximum(1, np.rint(length.ravel() / size_at(size, mid))).astype(np.int64)
+    per_chord = np.ones(count, dtype=np.int64)
+    np.maximum.at(per_chord, label[:, [0, 1, 0, 1]].ravel(), wanted)
+    return per_chord[label[:, 0]], per_chord[label[:, 1]]
+
+
+def coarse_spacing(domain, size, budget: int = 1500):
+    """The front's triangle spacing for a final size ``size``: a number, or a callable if graded.
+
+    The coarse mesh gets about ``budget`` quads (never triangles shorter than 2 x size, so each
+    coarse quad gets at least one division per side): spacing = k x size with
+    k = max(2, sqrt(4.6 N / budget)), N the estimated number of final elements, integral of
+    1 / size^2 over the domain (sampled on a lattice of about 1000 points).
+    """
+    poly = domain.polygon
+    x0, y0, x1, y1 = poly.bounds
+    pitch = np.sqrt((x1 - x0) * (y1 - y0) / 1000.0)
+    gx, gy = np.meshgrid(np.arange(x0 + pitch / 2, x1, pitch), np.arange(y0 + pitch / 2, y1, pitch))
+    xy = np.column_stack([gx.ravel(), gy.ravel()])
+    xy = xy[shapely.contains_xy(poly, xy[:, 0], xy[:, 1])]
+    if not len(xy):
+        xy = np.asarray(poly.representative_point().coords)[:, :2]
+    fn = size_function(size)
+    n_fine = poly.area * float(np.mean(size_at(fn, xy) ** -2.0))
+    k = max(2.0, float(np.sqrt(4.6 * n_fine / budget)))
+    if callable(size):
+        return lambda p: k * size_at(fn, p)
+    return k * float(size)

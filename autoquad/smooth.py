@@ -1,0 +1,139 @@
+r"""Coarse-mesh smoothing: move nodes so the coarse quads come close to squares.
+
+Two vectorised sweeps, both over all nodes at once:
+
+- length-weighted Laplacian: a node goes to the mean of its edge neighbours weighted by edge length;
+- ideal-square (in the spirit of GETMe, Vartziotis et al.): every quad proposes, for each corner,
+  the corner of its least-squares best-fit square (same centre, rotation and size fitted); a node
+  goes to the mean of its quads' proposals::
+
+        quad corners z_k (complex)      r = (-1-1j, 1-1j, 1+1j, -1+1j)
+        centre c = mean z_k             a = sum conj(r_k) (z_k - c) / 8
+        proposal z_k' = c + a r_k       (rotation + scale of the best square)
+
+Nodes on the boundary: input vertices stay fixed; nodes inside an input edge slide along that
+edge only, kept between their boundary neighbours. After every sweep the quads that became
+non-convex, or whose scaled Jacobian fell below the worst one before the sweep, have their nodes
+put back (repeated until none), so the mesh stays valid and its minimum never drops.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import OptionError
+from .mesh import Mesh
+
+__all__ = ["smooth", "scaled_jacobian"]
+
+SQUARE = np.array([-1 - 1j, 1 - 1j, 1 + 1j, -1 + 1j])
+
+
+def scaled_jacobian(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """(M,) Verdict scaled Jacobian: min over corners of L_{k-1} x L_k / (|L_{k-1}| |L_k|)."""
+    p = points[corners]
+    after = p[:, [1, 2, 3, 0]] - p
+    before = p - p[:, [3, 0, 1, 2]]
+    cross = before[..., 0] * after[..., 1] - before[..., 1] * after[..., 0]
+    norm = np.linalg.norm(after, axis=2) * np.linalg.norm(before, axis=2)
+    return (cross / np.where(norm > 0, norm, np.inf)).min(axis=1)
+
+
+def _boundary_roles(mesh: Mesh):
+    """Sliding nodes (S,) with their previous and next boundary nodes (S,), and fixed nodes (F,)."""
+    edges = mesh.boundary_edges
+    n = mesh.n_points
+    out_count = np.bincount(edges[:, 0], minlength=n)
+    in_count = np.bincount(edges[:, 1], minlength=n)
+    on_boundary = np.flatnonzero((out_count + in_count) > 0)
+    nxt = np.full(n, -1, dtype=np.int64)
+    prv = np.full(n, -1, dtype=np.int64)
+    out_edge = np.full(n, -1, dtype=np.int64)
+    in_edge = np.full(n, -1, dtype=np.int64)
+    nxt[edges[:, 0]], out_edge[edges[:, 0]] = edges[:, 1], np.arange(len(edges))
+    prv[edges[:, 1]], in_edge[edges[:, 1]] = edges[:, 0], np.arange(len(edges))
+    simple = (out_count[on_boundary] == 1) & (in_count[on_boundary] == 1)
+    cand = on_boundary[simple]
+    same = (mesh.boundary_ring[out_edge[cand]] == mesh.boundary_ring[in_edge[cand]]) & (
+        mesh.boundary_segment[out_edge[cand]] == mesh.boundary_segment[in_edge[cand]]
+    ) & (mesh.boundary_segment[out_edge[cand]] >= 0)
+    slide = cand[same]
+    fixed = np.setdiff1d(on_boundary, slide)
+    return slide, prv[slide], nxt[slide], fixed
+
+
+def _neighbour_mean(points, edges, n):
+    """(N, 2) length-weighted mean of edge neighbours and (N,) total weight."""
+    w = np.linalg.norm(points[edges[:, 1]] - points[edges[:, 0]], axis=1)
+    total = np.bincount(edges.ravel(), weights=np.concatenate([w, w]), minlength=n)
+    acc = np.zeros((n, 2))
+    for d in range(2):
+        acc[:, d] = np.bincount(edges[:, 0], weights=w * points[edges[:, 1], d], minlength=n) + np.bincount(
+            edges[:, 1], weights=w * points[edges[:, 0], d], minlength=n
+        )
+    return acc / np.where(total > 0, total, 1.0)[:, None]
+
+
+def _ideal_square(points, corners, n):
+    """(N, 2) mean over incident quads of the corner of each quad's best-fit square."""
+    z = points[corners, 0] + 1j * points[corners, 1]  # (M, 4)
+    centre = z.mean(axis=1, keepdims=True)
+    fit = (np.conj(SQUARE) * (z - centre)).sum(axis=1, keepdims=True) / 8.0
+    target = (centre + fit * SQUARE).ravel()
+    ids = corners.ravel()
+    count = np.bincount(ids, minlength=n)
+    xy = np.stack(
+        [np.bincount(ids, weights=target.real, minlength=n), np.bincount(ids, weights=target.imag, minlength=n)],
+        axis=1,
+    )
+    return xy / np.maximum(count, 1)[:, None]
+
+
+def _accept(old, new, corners, floor):
+    """Put back the nodes of quads that fall below ``floor`` (or turn invalid); repeat until none."""
+    moved = new.copy()
+    while True:
+        sj = scaled_jacobian(moved, corners)
+        bad = ~(sj >= floor)
+        if not bad.any():
+            return moved
+        back = np.unique(corners[bad].ravel())
+        back = back[(moved[back] != old[back]).any(axis=1)]
+        if not len(back):
+            return moved
+        moved[back] = old[back]
+
+
+def smooth(mesh: Mesh, sweeps: int = 12, laplacian_sweeps: int = 3) -> Mesh:
+    """A copy of the quad4 ``mesh`` with its nodes moved towards square quads (see module doc).
+
+    Node ids, cells and boundary tags are unchanged; input vertices stay where they are and
+    boundary nodes stay on their input edge. No quad gets a scaled Jacobian below the smallest
+    one of ``mesh``.
+    """
+    if mesh.kind != "quad4":
+        raise OptionError(f"smooth: expected a quad4 (coarse) mesh, got {mesh.kind}")
+    n = mesh.n_points
+    corners = mesh.corners
+    if not len(corners):
+        return mesh
+    slide, prv, nxt, fixed = _boundary_roles(mesh)
+    pinned = np.zeros(n, dtype=bool)
+    pinned[fixed] = True
+    edges = mesh.edge_table.edges
+    xy = mesh.points.copy()
+    floor = min(float(scaled_jacobian(xy, corners).min()), 1.0) - 1e-12
+    floor = max(floor, 1e-6)
+    for sweep in range(laplacian_sweeps + sweeps):
+        if sweep < laplacian_sweeps:
+            target = _neighbour_mean(xy, edges, n)
+        else:
+            target = _ideal_square(xy, corners, n)
+        target[pinned] = xy[pinned]
+        if len(slide):
+            a, b = xy[prv], xy[nxt]
+            d = b - a
+            t = ((target[slide] - a) * d).sum(axis=1) / (d * d).sum(axis=1)
+            target[slide] = a + np.clip(t, 0.25, 0.75)[:, None] * d
+        xy = _accept(xy, target, corners, floor)
+    return mesh.replace(points=xy)
