@@ -8,8 +8,8 @@ whose links are the shared edges has the chords as its connected components::
     | q0 | q1 | q2 |      edges (class {1, 3} of each); all its edges get the same count,
     +----+----+----+      so the mesh stays conforming whatever count each chord gets.
 
-Every edge of a chord gets the largest count any of its edges asks for, round(length / size),
-size measured at the edge's midpoint, at least one.
+Every edge of a chord gets the count its edges ask for on average, round(mean(length / size)),
+size measured at each edge's midpoint, at least one.
 """
 
 from __future__ import annotations
@@ -74,9 +74,10 @@ def chord_counts(mesh: Mesh, size) -> tuple[np.ndarray, np.ndarray]:
     vec = p[:, [1, 2, 3, 0]] - p
     length = np.linalg.norm(vec, axis=2)
     mid = (p + 0.5 * vec).reshape(-1, 2)
-    wanted = np.maximum(1, np.rint(length.ravel() / size_at(size, mid))).astype(np.int64)
-    per_chord = np.ones(count, dtype=np.int64)
-    np.maximum.at(per_chord, label[:, [0, 1, 0, 1]].ravel(), wanted)
+    ratio = length.ravel() / size_at(size, mid)
+    chord = label[:, [0, 1, 0, 1]].ravel()
+    mean = np.bincount(chord, weights=ratio, minlength=count) / np.bincount(chord, minlength=count)
+    per_chord = np.maximum(1, np.rint(mean)).astype(np.int64)
     return per_chord[label[:, 0]], per_chord[label[:, 1]]
 
 

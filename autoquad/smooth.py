@@ -31,12 +31,12 @@ SQUARE = np.array([-1 - 1j, 1 - 1j, 1 + 1j, -1 + 1j])
 
 def scaled_jacobian(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """(M,) Verdict scaled Jacobian: min over corners of L_{k-1} x L_k / (|L_{k-1}| |L_k|)."""
-    p = points[corners]
-    after = p[:, [1, 2, 3, 0]] - p
-    before = p - p[:, [3, 0, 1, 2]]
-    cross = before[..., 0] * after[..., 1] - before[..., 1] * after[..., 0]
-    norm = np.linalg.norm(after, axis=2) * np.linalg.norm(before, axis=2)
-    return (cross / np.where(norm > 0, norm, np.inf)).min(axis=1)
+    x, y = points[corners, 0], points[corners, 1]  # (M, 4) each
+    ex, ey = x[:, [1, 2, 3, 0]] - x, y[:, [1, 2, 3, 0]] - y  # edge k leaves corner k
+    length = np.sqrt(ex * ex + ey * ey)
+    px, py, plen = ex[:, [3, 0, 1, 2]], ey[:, [3, 0, 1, 2]], length[:, [3, 0, 1, 2]]
+    norm = length * plen
+    return ((px * ey - py * ex) / np.where(norm > 0, norm, np.inf)).min(axis=1)
 
 
 def _boundary_roles(mesh: Mesh):
@@ -63,14 +63,14 @@ def _boundary_roles(mesh: Mesh):
 
 
 def _neighbour_mean(points, edges, n):
-    """(N, 2) length-weighted mean of edge neighbours and (N,) total weight."""
-    w = np.linalg.norm(points[edges[:, 1]] - points[edges[:, 0]], axis=1)
-    total = np.bincount(edges.ravel(), weights=np.concatenate([w, w]), minlength=n)
-    acc = np.zeros((n, 2))
-    for d in range(2):
-        acc[:, d] = np.bincount(edges[:, 0], weights=w * points[edges[:, 1], d], minlength=n) + np.bincount(
-            edges[:, 1], weights=w * points[edges[:, 0], d], minlength=n
-        )
+    """(N, 2) length-weighted mean of edge neighbours."""
+    d = points[edges[:, 1]] - points[edges[:, 0]]
+    w = np.sqrt((d * d).sum(axis=1))
+    ends = edges.ravel()
+    other = edges[:, ::-1].ravel()
+    ww = np.repeat(w, 2)
+    total = np.bincount(ends, weights=ww, minlength=n)
+    acc = np.stack([np.bincount(ends, weights=ww * points[other, k], minlength=n) for k in range(2)], axis=1)
     return acc / np.where(total > 0, total, 1.0)[:, None]
 
 
@@ -104,7 +104,7 @@ def _accept(old, new, corners, floor):
         moved[back] = old[back]
 
 
-def smooth(mesh: Mesh, sweeps: int = 12, laplacian_sweeps: int = 3) -> Mesh:
+def smooth(mesh: Mesh, sweeps: int = 8, laplacian_sweeps: int = 2) -> Mesh:
     """A copy of the quad4 ``mesh`` with its nodes moved towards square quads (see module doc).
 
     Node ids, cells and boundary tags are unchanged; input vertices stay where they are and
