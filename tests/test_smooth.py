@@ -1,0 +1,114 @@
+"""Coarse-mesh smoothing: boundary nodes stay on their input edges, elements stay valid, quality rises."""
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import autoquad
+from autoquad.api import coarse_mesh
+from autoquad.check import check, corner_cross
+from autoquad.errors import OptionError
+from autoquad.geometry import as_domain
+from autoquad.smooth import scaled_jacobian, smooth
+from conftest import DOMAINS, NINEGON_RING
+
+
+def input_vertices(poly):
+    rings = as_domain(poly).rings()
+    return np.concatenate([coords for _, coords in rings])
+
+
+@pytest.mark.parametrize("front", ["split", "pair"])
+@pytest.mark.parametrize("name", sorted(DOMAINS))
+def test_smoothing_keeps_boundary_valid_and_min_quality(name, front):
+    poly = DOMAINS[name]
+    before = coarse_mesh(poly, front=front)
+    after = smooth(before)
+    assert np.array_equal(after.cells, before.cells)
+    assert np.array_equal(after.boundary_edges, before.boundary_edges)
+    # every boundary node on the boundary, input vertices exactly where they were
+    nodes = np.unique(after.boundary_edges)
+    dist = shapely.distance(poly.boundary, shapely.points(after.points[nodes]))
+    assert dist.max() < 1e-12 * max(np.ptp(np.asarray(poly.exterior.coords), axis=0))
+    vertices = input_vertices(poly)
+    at_vertex = np.isclose(before.points[:, None, :], vertices[None], atol=1e-14).all(axis=2).any(axis=1)
+    assert at_vertex.sum() >= len(vertices)
+    assert np.array_equal(after.points[at_vertex], before.points[at_vertex])
+    # valid, and no quad below the worst quad before
+    assert (corner_cross(after.points, after.corners) > 0).all()
+    check(after)
+    sj_before = scaled_jacobian(before.points, before.corners)
+    sj_after = scaled_jacobian(after.points, after.corners)
+    assert sj_after.min() >= sj_before.min() - 1e-12
+
+
+def test_boundary_nodes_slide_only_along_their_input_edge():
+    poly = DOMAINS["hexagon"]
+    before = coarse_mesh(poly, front="pair")
+    after = smooth(before)
+    rings = as_domain(poly).rings()
+    coords = rings[0][1]
+    seg = after.boundary_segment
+    a, b = coords[seg], coords[(seg + 1) % len(coords)]
+    for end in range(2):
+        p = after.points[after.boundary_edges[:, end]]
+        cross = (b - a)[:, 0] * (p - a)[:, 1] - (b - a)[:, 1] * (p - a)[:, 0]
+        assert np.abs(cross).max() < 1e-12
+    moved = np.linalg.norm(after.points - before.points, axis=1) > 1e-9
+    assert moved[np.unique(after.boundary_edges)].any()  # sliding happens
+
+
+def test_smoothing_raises_the_median_on_the_split_ninegon():
+    """Measured: median scaled Jacobian 0.69 -> 0.77, min 0.375 -> 0.447."""
+    before = coarse_mesh(shapely.Polygon(NINEGON_RING), front="split")
+    after = smooth(before)
+    sj0, sj1 = scaled_jacobian(before.points, before.corners), scaled_jacobian(after.points, after.corners)
+    assert np.median(sj1) >= np.median(sj0) + 0.05
+    assert sj1.min() >= sj0.min() + 0.05
+
+
+def test_unit_square_grid_is_a_fixed_point():
+    i, j = np.meshgrid(np.arange(4), np.arange(4), indexing="ij")
+    pts = np.column_stack([i.ravel(), j.ravel()]).astype(float)
+    a, b = np.meshgrid(np.arange(3), np.arange(3), indexing="ij")
+    v = lambda x, y: (x * 4 + y).ravel()  # noqa: E731
+    quads = np.stack([v(a, b), v(a + 1, b), v(a + 1, b + 1), v(a, b + 1)], axis=1)
+    m = autoquad.Mesh(pts, quads)
+    assert np.allclose(smooth(m).points, pts)
+
+
+def test_smoothing_a_distorted_interior_node_recovers_the_square():
+    i, j = np.meshgrid(np.arange(3), np.arange(3), indexing="ij")
+    pts = np.column_stack([i.ravel(), j.ravel()]).astype(float)
+    pts[4] = (1.3, 0.8)  # the one interior node
+    a, b = np.meshgrid(np.arange(2), np.arange(2), indexing="ij")
+    v = lambda x, y: (x * 3 + y).ravel()  # noqa: E731
+    quads = np.stack([v(a, b), v(a + 1, b), v(a + 1, b + 1), v(a, b + 1)], axis=1)
+    m = smooth(autoquad.Mesh(pts, quads))
+    assert np.allclose(m.points[4], (1.0, 1.0), atol=1e-3)  # from 0.3 off
+
+
+def test_smooth_rejects_higher_order_meshes():
+    m = autoquad.mesh(DOMAINS["triangle"], "quad9", 1)
+    with pytest.raises(OptionError, match="quad4"):
+        smooth(m)
+
+
+@st.composite
+def star_polygons(draw):
+    n = draw(st.integers(5, 14))
+    radii = draw(st.lists(st.floats(0.3, 1.0), min_size=n, max_size=n))
+    jitter = draw(st.lists(st.floats(-0.3, 0.3), min_size=n, max_size=n))
+    t = (np.arange(n) + np.array(jitter)) * 2 * np.pi / n
+    r = np.array(radii)
+    return shapely.Polygon(np.column_stack([r * np.cos(t), r * np.sin(t)]))
+
+
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(star_polygons(), st.sampled_from(["quad4", "quad9"]))
+def test_random_polygons_stay_valid_with_pair_and_smoothing(poly, kind):
+    m = autoquad.mesh(poly, kind, size=0.08, front="pair", smooth=True)  # mesh() runs check()
+    assert np.isclose(m.domain.area, poly.area)
+    assert (corner_cross(m.points, m.corners) > 0).all()
