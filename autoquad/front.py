@@ -9,7 +9,15 @@ respected), then every triangle into three quads through its edge midpoints and 
        /  g  \                   quad mesh is conforming; each quad is convex because the three
       a--m_ab-b                  vectors g -> m sum to zero.
 
+``pair``: the triangulation starts from a square lattice of points turned to the boundary's
+dominant direction (right isosceles triangles inside), adjacent triangles are matched into convex
+quads by quality (:mod:`autoquad.pairing`), then every quad is cut into four through its edge
+midpoints and centre and every unmatched triangle into three as above: near-square coarse quads.
+
 ``manual``: the paper's mode, where the user gives the coarse quads; they are checked later.
+
+``spacing`` (a number or a callable of positions) cuts the input edges to that length and, for a
+callable, refines the triangles to it (graded coarse meshes).
 
 Boundary edges carry the input ring and input edge they lie on (Triangle's segment markers).
 """
@@ -101,6 +109,7 @@ def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 
     axis_u = np.array([np.cos(turn), np.sin(turn)])
     axis_v = np.array([-axis_u[1], axis_u[0]])
     origin = start[np.argmax(length)]
+    spacing = float(length.max() / max(1.0, np.rint(length.max() / spacing)))  # longest edge: whole steps
     local = (start - origin) @ np.stack([axis_u, axis_v], axis=1)
     lo = np.floor(local.min(axis=0) / spacing)
     hi = np.ceil(local.max(axis=0) / spacing)

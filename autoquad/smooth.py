@@ -90,26 +90,30 @@ def _ideal_square(points, corners, n):
 
 
 def _accept(old, new, corners, floor):
-    """Put back the nodes of quads that fall below ``floor`` (or turn invalid); repeat until none."""
+    """Put back the nodes of quads that fall below ``floor`` (or turn invalid); repeat until none.
+
+    Returns the accepted positions (N, 2) and the scaled Jacobian of every quad there (M,).
+    """
     moved = new.copy()
     while True:
         sj = scaled_jacobian(moved, corners)
         bad = ~(sj >= floor)
         if not bad.any():
-            return moved
+            return moved, sj
         back = np.unique(corners[bad].ravel())
         back = back[(moved[back] != old[back]).any(axis=1)]
         if not len(back):
-            return moved
+            return moved, sj
         moved[back] = old[back]
 
 
-def smooth(mesh: Mesh, sweeps: int = 8, laplacian_sweeps: int = 2) -> Mesh:
+def smooth(mesh: Mesh, sweeps: int = 8, laplacian_sweeps: int = 2, settled: float = 1e-3) -> Mesh:
     """A copy of the quad4 ``mesh`` with its nodes moved towards square quads (see module doc).
 
     Node ids, cells and boundary tags are unchanged; input vertices stay where they are and
     boundary nodes stay on their input edge. No quad gets a scaled Jacobian below the smallest
-    one of ``mesh``.
+    one of ``mesh``. Nodes whose quads all score above 1 - ``settled`` are left alone in a sweep
+    (squares stay exact squares; the work goes where the mesh is irregular).
     """
     if mesh.kind != "quad4":
         raise OptionError(f"smooth: expected a quad4 (coarse) mesh, got {mesh.kind}")
@@ -122,18 +126,22 @@ def smooth(mesh: Mesh, sweeps: int = 8, laplacian_sweeps: int = 2) -> Mesh:
     pinned[fixed] = True
     edges = mesh.edge_table.edges
     xy = mesh.points.copy()
-    floor = min(float(scaled_jacobian(xy, corners).min()), 1.0) - 1e-12
-    floor = max(floor, 1e-6)
+    sj = scaled_jacobian(xy, corners)
+    floor = max(min(float(sj.min()), 1.0) - 1e-12, 1e-6)
     for sweep in range(laplacian_sweeps + sweeps):
+        restless = np.bincount(corners[sj < 1.0 - settled].ravel(), minlength=n) > 0
+        if not restless.any():
+            break
         if sweep < laplacian_sweeps:
             target = _neighbour_mean(xy, edges, n)
         else:
             target = _ideal_square(xy, corners, n)
-        target[pinned] = xy[pinned]
+        still = pinned | ~restless
+        target[still] = xy[still]
         if len(slide):
             a, b = xy[prv], xy[nxt]
             d = b - a
             t = ((target[slide] - a) * d).sum(axis=1) / (d * d).sum(axis=1)
-            target[slide] = a + np.clip(t, 0.25, 0.75)[:, None] * d
-        xy = _accept(xy, target, corners, floor)
+            target[slide] = np.where(still[slide, None], xy[slide], a + np.clip(t, 0.25, 0.75)[:, None] * d)
+        xy, sj = _accept(xy, target, corners, floor)
     return mesh.replace(points=xy)

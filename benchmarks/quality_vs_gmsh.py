@@ -11,7 +11,7 @@ of the count so that its element count lands near autoquad's. Both meshes are sc
 function :func:`corner_metrics` over their corner arrays.
 
 autoquad's time is the best of three runs, Gmsh's one run (model building, meshing and reading
-the mesh back; the calibration run is not timed).
+the mesh back; the calibration runs are not timed).
 """
 
 from __future__ import annotations
@@ -156,11 +156,15 @@ def gmsh_quads(poly: Polygon, size: float):
 
 
 def run_gmsh(poly: Polygon, count: int):
-    """Gmsh at about ``count`` quads: the size is calibrated on a run at a tenth of the count."""
+    """Gmsh at about ``count`` quads: the size is calibrated on a run at a tenth of the count,
+    and once more on the full run if that lands more than 10 % off."""
     trial = np.sqrt(10.0 * poly.area / count)
     _, quads, _, _ = gmsh_quads(poly, trial)
     size = trial * np.sqrt(len(quads) / count)
-    return gmsh_quads(poly, size)
+    result = gmsh_quads(poly, size)
+    if abs(len(result[1]) - count) > 0.1 * count:
+        result = gmsh_quads(poly, size * np.sqrt(len(result[1]) / count))
+    return result
 
 
 TARGETS = [

@@ -86,8 +86,10 @@ def test_smoothing_a_distorted_interior_node_recovers_the_square():
     a, b = np.meshgrid(np.arange(2), np.arange(2), indexing="ij")
     v = lambda x, y: (x * 3 + y).ravel()  # noqa: E731
     quads = np.stack([v(a, b), v(a + 1, b), v(a + 1, b + 1), v(a, b + 1)], axis=1)
-    m = smooth(autoquad.Mesh(pts, quads))
-    assert np.allclose(m.points[4], (1.0, 1.0), atol=1e-3)  # from 0.3 off
+    mesh = autoquad.Mesh(pts, quads)
+    assert np.allclose(smooth(mesh, settled=0.0).points[4], (1.0, 1.0), atol=1e-3)  # from 0.3 off
+    relaxed = smooth(mesh)  # stops moving a node once its quads score above 1 - 1e-3
+    assert scaled_jacobian(relaxed.points, relaxed.corners).min() > 1 - 2e-3
 
 
 def test_smooth_rejects_higher_order_meshes():
