@@ -92,7 +92,8 @@ def _ideal_square(points, corners, n):
 def _accept(old, new, corners, floor):
     """Put back the nodes of quads that fall below ``floor`` (or turn invalid); repeat until none.
 
-    Returns the accepted positions (N, 2) and the scaled Jacobian of every quad there (M,).
+    Only the quads ``corners`` (K, 4) are scored; returns the accepted positions (N, 2) and the
+    scaled Jacobian of those quads there (K,).
     """
     moved = new.copy()
     while True:
@@ -107,13 +108,80 @@ def _accept(old, new, corners, floor):
         moved[back] = old[back]
 
 
-def smooth(mesh: Mesh, sweeps: int = 8, laplacian_sweeps: int = 2, settled: float = 1e-3) -> Mesh:
+def _lift_worst(xy, corners, movable, slide_dir, rounds: int, below: float):
+    """Max-min optimisation of the nodes of quads scoring under ``below``.
+
+    Each round takes an independent set of their movable nodes (each the worst-ranked candidate
+    in all its quads, so no two share a quad) and moves each to whichever of 17 trial positions
+    (the current one, 8 directions x 2 radii scaled to its edges; along the input edge only for
+    sliding nodes, whose ``slide_dir`` (N, 2) is the unit edge direction, zero elsewhere)
+    maximises the smallest scaled Jacobian of its quads. No quad's score falls below the
+    smallest score around the node before the move.
+    """
+    n = len(xy)
+    angle = np.arange(8) * np.pi / 4
+    unit = np.column_stack([np.cos(angle), np.sin(angle)])
+    steps = np.concatenate([np.zeros((1, 2))] + [r * unit for r in (0.25, 0.06)])  # (K, 2)
+    k = len(steps)
+    incidence = np.argsort(corners.ravel(), kind="stable")  # (4M,) slots 4 q + corner, by node
+    inc_node = corners.ravel()[incidence]
+    inc_start = np.flatnonzero(np.r_[True, inc_node[1:] != inc_node[:-1]])
+    nodes = inc_node[inc_start]  # (U,) nodes used by quads
+    inc_quad = incidence // 4
+    inc_group = np.repeat(np.arange(len(nodes)), np.diff(np.r_[inc_start, len(inc_node)]))
+    candidate_nodes = movable[nodes]
+    big = np.iinfo(np.int64).max
+    for _ in range(rounds):
+        sj = scaled_jacobian(xy, corners)
+        worst = np.minimum.reduceat(sj[inc_quad], inc_start)  # (U,)
+        cand = np.flatnonzero(candidate_nodes & (worst < below))
+        if not len(cand):
+            break
+        rank = np.full(n, big, dtype=np.int64)
+        rank[nodes[cand[np.lexsort((cand, worst[cand]))]]] = np.arange(len(cand))
+        best = rank[corners].min(axis=1)  # (M,) best-ranked candidate of every quad
+        around = np.minimum.reduceat(best[inc_quad], inc_start)  # (U,)
+        chosen = cand[around[cand] == rank[nodes[cand]]]  # indices into nodes
+        pick = np.isin(inc_group, chosen)
+        slot, group = incidence[pick], inc_group[pick]
+        first = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
+        quad, corner, node = slot // 4, slot % 4, nodes[group]
+        p = xy[corners[quad]]  # (R, 4, 2)
+        edge = np.sqrt(((p[:, [1, 2, 3, 0]] - p) ** 2).sum(axis=2)).mean(axis=1)
+        local = np.minimum.reduceat(edge, first)  # (S,)
+        direction = slide_dir[node[first]]
+        offsets = np.where(
+            (direction != 0).any(axis=1)[:, None, None],
+            steps[None, :, :1] * direction[:, None, :],  # sliding: along the input edge only
+            steps[None],
+        ) * local[:, None, None]  # (S, K, 2)
+        row_node = np.repeat(np.arange(len(first)), np.diff(np.r_[first, len(group)]))
+        trial = np.repeat(p[:, None], k, axis=1)  # (R, K, 4, 2)
+        trial[np.arange(len(slot)), :, corner] = xy[node][:, None, :] + offsets[row_node]
+        score = scaled_jacobian(trial.reshape(-1, 2), np.arange(4 * len(slot) * k).reshape(-1, 4))
+        score = np.minimum.reduceat(score.reshape(len(slot), k), first, axis=0)  # (S, K)
+        move = np.argmax(score, axis=1)
+        xy = xy.copy()
+        xy[node[first]] += offsets[np.arange(len(first)), move]
+    return xy
+
+
+def smooth(
+    mesh: Mesh,
+    sweeps: int = 8,
+    laplacian_sweeps: int = 2,
+    settled: float = 1e-3,
+    lift_rounds: int = 4,
+    lift_below: float = 0.9,
+) -> Mesh:
     """A copy of the quad4 ``mesh`` with its nodes moved towards square quads (see module doc).
 
     Node ids, cells and boundary tags are unchanged; input vertices stay where they are and
     boundary nodes stay on their input edge. No quad gets a scaled Jacobian below the smallest
     one of ``mesh``. Nodes whose quads all score above 1 - ``settled`` are left alone in a sweep
-    (squares stay exact squares; the work goes where the mesh is irregular).
+    (squares stay exact squares; the work goes where the mesh is irregular). Last,
+    ``lift_rounds`` rounds of max-min optimisation move the nodes of quads scoring under
+    ``lift_below`` (:func:`_lift_worst`).
     """
     if mesh.kind != "quad4":
         raise OptionError(f"smooth: expected a quad4 (coarse) mesh, got {mesh.kind}")
@@ -132,10 +200,12 @@ def smooth(mesh: Mesh, sweeps: int = 8, laplacian_sweeps: int = 2, settled: floa
         restless = np.bincount(corners[sj < 1.0 - settled].ravel(), minlength=n) > 0
         if not restless.any():
             break
+        active = np.flatnonzero(restless[corners].any(axis=1))  # every quad of a restless node
         if sweep < laplacian_sweeps:
-            target = _neighbour_mean(xy, edges, n)
+            near = edges[restless[edges].any(axis=1)]
+            target = _neighbour_mean(xy, near, n)
         else:
-            target = _ideal_square(xy, corners, n)
+            target = _ideal_square(xy, corners[active], n)
         still = pinned | ~restless
         target[still] = xy[still]
         if len(slide):
@@ -143,5 +213,10 @@ def smooth(mesh: Mesh, sweeps: int = 8, laplacian_sweeps: int = 2, settled: floa
             d = b - a
             t = ((target[slide] - a) * d).sum(axis=1) / (d * d).sum(axis=1)
             target[slide] = np.where(still[slide, None], xy[slide], a + np.clip(t, 0.25, 0.75)[:, None] * d)
-        xy, sj = _accept(xy, target, corners, floor)
+        xy, sj[active] = _accept(xy, target, corners[active], floor)
+    slide_dir = np.zeros((n, 2))
+    if len(slide):
+        d = xy[nxt] - xy[prv]
+        slide_dir[slide] = d / np.linalg.norm(d, axis=1)[:, None]
+    xy = _lift_worst(xy, corners, ~pinned, slide_dir, lift_rounds, lift_below)
     return mesh.replace(points=xy)

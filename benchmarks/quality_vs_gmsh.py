@@ -10,8 +10,9 @@ algorithm 3, refuses domains whose boundary divisions are odd) gets a mesh size 
 of the count so that its element count lands near autoquad's. Both meshes are scored by the one
 function :func:`corner_metrics` over their corner arrays.
 
-autoquad's time is the best of three runs, Gmsh's one run (model building, meshing and reading
-the mesh back; the calibration runs are not timed).
+autoquad's time is the best of three runs; Gmsh's the best of three where one run takes under a
+second, else one run (model building, meshing and reading the mesh back; calibration runs are not
+timed).
 """
 
 from __future__ import annotations
@@ -163,7 +164,10 @@ def run_gmsh(poly: Polygon, count: int):
     size = trial * np.sqrt(len(quads) / count)
     result = gmsh_quads(poly, size)
     if abs(len(result[1]) - count) > 0.1 * count:
-        result = gmsh_quads(poly, size * np.sqrt(len(result[1]) / count))
+        size *= np.sqrt(len(result[1]) / count)
+        result = gmsh_quads(poly, size)
+    if result[2] < 1.0:  # short runs: best of three, as for autoquad
+        result = min([result, gmsh_quads(poly, size), gmsh_quads(poly, size)], key=lambda r: r[2])
     return result
 
 
