@@ -109,17 +109,31 @@ def domain_min_angle(poly: Polygon) -> float:
     return worst
 
 
-def run_autoquad(poly: Polygon, target: int, repeat: int = 3):
-    """(mesh, best seconds): size = sqrt(area / target), rescaled once to land near ``target``."""
-    size = np.sqrt(poly.area / target)
-    mesh = autoquad.mesh(poly, size=size, front="pair")
-    size *= np.sqrt(mesh.n_cells / target)
+def _best_time(fn, repeat: int = 3):
+    """(last result, best wall time in seconds of ``repeat`` runs)."""
     seconds = []
     for _ in range(repeat):
         start = time.perf_counter()
-        mesh = autoquad.mesh(poly, size=size, front="pair")
+        result = fn()
         seconds.append(time.perf_counter() - start)
-    return mesh, min(seconds)
+    return result, min(seconds)
+
+
+def run_autoquad(poly: Polygon, target: int):
+    """(mesh, best seconds, best seconds without the final check) near ``target`` elements.
+
+    The size starts at sqrt(area / target) and is rescaled (up to three times) until the element
+    count is within 10 % of the target (chord counts are whole numbers, so counts move in steps).
+    """
+    size = np.sqrt(poly.area / target)
+    for _ in range(3):
+        count = autoquad.mesh(poly, size=size, front="pair", check=False).n_cells
+        if abs(count - target) <= 0.1 * target:
+            break
+        size *= np.sqrt(count / target)
+    mesh, seconds = _best_time(lambda: autoquad.mesh(poly, size=size, front="pair"))
+    _, unchecked = _best_time(lambda: autoquad.mesh(poly, size=size, front="pair", check=False))
+    return mesh, seconds, unchecked
 
 
 def gmsh_quads(poly: Polygon, size: float):
@@ -195,7 +209,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     autoquad.mesh(DOMAINS["ninegon"](), size=0.05, front="pair")  # warm-up: imports, caches
     header = (
-        "| domain | target | elements aq / gmsh | time aq / gmsh (ms) | ratio | SJ min aq / gmsh "
+        "| domain | target | elements aq / gmsh | time aq / gmsh (ms) | ratio | aq check (ms) | SJ min aq / gmsh "
         "| SJ 1% aq / gmsh | SJ median aq / gmsh | angle min aq / gmsh (domain) | angle max aq / gmsh "
         "| in [45,135] aq / gmsh | missed |"
     )
@@ -205,7 +219,7 @@ def main(argv=None) -> int:
         poly = DOMAINS[name]()
         corner = domain_min_angle(poly)
         for target in args.targets:
-            mesh, t_aq = run_autoquad(poly, target)
+            mesh, t_aq, t_unchecked = run_autoquad(poly, target)
             aq = corner_metrics(mesh.points, mesh.corners)
             g_points, g_quads, t_gm, left = run_gmsh(poly, mesh.n_cells)
             gm = corner_metrics(g_points, g_quads)
@@ -214,7 +228,7 @@ def main(argv=None) -> int:
             tri = f" (+{left} tri)" if left else ""
             print(
                 f"| {name} | {target:.0e} | {aq['elements']} / {gm['elements']}{tri} | {1e3 * t_aq:.1f} / "
-                f"{1e3 * t_gm:.0f} | {ratio:.0f}x | {aq['sj_min']:.3f} / {gm['sj_min']:.3f} | "
+                f"{1e3 * t_gm:.0f} | {ratio:.0f}x | {1e3 * (t_aq - t_unchecked):.0f} | {aq['sj_min']:.3f} / {gm['sj_min']:.3f} | "
                 f"{aq['sj_p1']:.3f} / {gm['sj_p1']:.3f} | {aq['sj_median']:.4f} / {gm['sj_median']:.4f} | "
                 f"{aq['angle_min']:.1f} / {gm['angle_min']:.1f} ({corner:.1f}) | {aq['angle_max']:.1f} / "
                 f"{gm['angle_max']:.1f} | {aq['share_45_135']:.4f} / {gm['share_45_135']:.4f} | "
