@@ -92,13 +92,28 @@ def _pslg(domain: Domain, part: int, spacing=None):
     )
 
 
-def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 0.7) -> np.ndarray:
-    """Square-lattice points (P, 2) of pitch ``spacing`` inside one part, for a pairing front.
+def _commensurate_pitch(local: np.ndarray, longest: float, spacing: float) -> float:
+    """A pitch within -20 %..+25 % of ``spacing`` dividing the longest edge into whole steps and
+    putting the most ring vertices (``local`` (V, 2), lattice frame) on lattice points (then the
+    lattice fits rectilinear domains exactly); ties go to the pitch nearest ``spacing``."""
+    k0 = longest / spacing
+    steps = np.arange(max(1, int(np.floor(0.8 * k0))), int(np.ceil(1.25 * k0)) + 1)
+    ij = local[None] / (longest / steps)[:, None, None]  # (K, V, 2)
+    on = (np.abs(ij - np.rint(ij)) < 1e-6 * np.maximum(1.0, np.abs(ij))).all(axis=2).sum(axis=1)
+    best = np.lexsort((np.abs(steps - k0), -on))[0]
+    return float(longest / steps[best])
+
+
+def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 0.7):
+    """Square-lattice points (P, 2) of pitch about ``spacing`` inside one part, and the pitch.
+
+    For a pairing front; cut the boundary to the same pitch.
 
     The lattice is turned to the rings' dominant direction modulo 90 degrees (the length-weighted
-    mean of 4 x edge angle) and anchored at the start of the longest edge, so a Delaunay
+    mean of 4 x edge angle), anchored at the start of the longest edge, its pitch adjusted to
+    fit the ring vertices (:func:`_commensurate_pitch`), so a Delaunay
     triangulation of it is right isosceles triangles that pair into squares aligned with the
-    boundary. Points closer than ``clearance * spacing`` to the boundary are dropped.
+    boundary. Points closer than ``clearance`` x pitch to the boundary are dropped.
     """
     poly = domain.polygon.geoms[part]
     rings = [np.asarray(r.coords) for r in [poly.exterior, *poly.interiors]]
@@ -109,8 +124,8 @@ def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 
     axis_u = np.array([np.cos(turn), np.sin(turn)])
     axis_v = np.array([-axis_u[1], axis_u[0]])
     origin = start[np.argmax(length)]
-    spacing = float(length.max() / max(1.0, np.rint(length.max() / spacing)))  # longest edge: whole steps
     local = (start - origin) @ np.stack([axis_u, axis_v], axis=1)
+    spacing = _commensurate_pitch(local, float(length.max()), spacing)
     lo = np.floor(local.min(axis=0) / spacing)
     hi = np.ceil(local.max(axis=0) / spacing)
     i, j = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1), indexing="ij")
@@ -118,7 +133,7 @@ def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 
     inside = shapely.contains_xy(poly, xy[:, 0], xy[:, 1])
     xy = xy[inside]
     far = shapely.distance(poly.boundary, shapely.points(xy)) > clearance * spacing
-    return xy[far]
+    return xy[far], spacing
 
 
 def _refine_to_size(out: dict, size, min_angle: float, steiner_cap: int) -> dict:
@@ -153,12 +168,12 @@ def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None, 
     points, tris, seg_edges, seg_ring, seg_edge = [], [], [], [], []
     offset = 0
     for part in range(len(domain.polygon.geoms)):
-        verts, segs, ring_ids, edge_ids, holes, _ = _pslg(domain, part, spacing)
-        steiner_cap = 50 * len(verts) + 20000
+        inner, step = np.empty((0, 2)), spacing
         if seeds and spacing is not None and not callable(spacing):
-            inner = lattice_seeds(domain, part, float(spacing))
-            steiner_cap += len(inner)
-            verts = np.concatenate([verts, inner])
+            inner, step = lattice_seeds(domain, part, float(spacing))
+        verts, segs, ring_ids, edge_ids, holes, _ = _pslg(domain, part, step)
+        steiner_cap = 50 * len(verts) + 20000 + len(inner)
+        verts = np.concatenate([verts, inner])
         opts = f"pq{min_angle:g}S{steiner_cap}Q"
         if max_area is not None:
             opts += f"a{max_area:.17g}"

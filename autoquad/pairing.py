@@ -20,16 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .smooth import scaled_jacobian
+
 __all__ = ["candidate_pairs", "match_triangles"]
-
-
-def _scaled_jacobian(p: np.ndarray) -> np.ndarray:
-    """(Q,) min corner scaled Jacobian of quads with corner coordinates ``p`` (Q, 4, 2)."""
-    after = np.roll(p, -1, axis=1) - p
-    before = p - np.roll(p, 1, axis=1)
-    cross = before[..., 0] * after[..., 1] - before[..., 1] * after[..., 0]
-    norm = np.linalg.norm(after, axis=2) * np.linalg.norm(before, axis=2)
-    return (cross / np.where(norm > 0, norm, 1.0)).min(axis=1)
 
 
 def candidate_pairs(points: np.ndarray, tris: np.ndarray):
@@ -51,7 +44,7 @@ def candidate_pairs(points: np.ndarray, tris: np.ndarray):
     quads = np.stack([a, opposite[second], b, opposite[first]], axis=1)
     if not t or not len(quads):
         return pairs.reshape(-1, 2), quads.reshape(-1, 4), np.zeros(len(quads))
-    return pairs, quads, _scaled_jacobian(points[quads])
+    return pairs, quads, scaled_jacobian(points, quads)
 
 
 def match_triangles(points: np.ndarray, tris: np.ndarray, min_quality: float = 0.35):

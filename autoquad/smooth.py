@@ -1,6 +1,6 @@
 r"""Coarse-mesh smoothing: move nodes so the coarse quads come close to squares.
 
-Two vectorised sweeps, both over all nodes at once:
+Two kinds of vectorised sweep, each over all nodes at once:
 
 - length-weighted Laplacian: a node goes to the mean of its edge neighbours weighted by edge length;
 - ideal-square (in the spirit of GETMe, Vartziotis et al.): every quad proposes, for each corner,
@@ -11,9 +11,13 @@ Two vectorised sweeps, both over all nodes at once:
         centre c = mean z_k             a = sum conj(r_k) (z_k - c) / 8
         proposal z_k' = c + a r_k       (rotation + scale of the best square)
 
+then a max-min pass: a few rounds in which independent nodes of the worst quads each try 17
+positions and keep the one that maximises the smallest scaled Jacobian around them.
+
 Nodes on the boundary: input vertices stay fixed; nodes inside an input edge slide along that
-edge only, kept between their boundary neighbours. After every sweep the quads that became
-non-convex, or whose scaled Jacobian fell below the worst one before the sweep, have their nodes
+edge only, kept between their boundary neighbours. Nodes whose quads are all squares to within
+``settled`` do not move, so exact squares stay exact. After every sweep the quads that became
+non-convex, or whose scaled Jacobian fell below the worst one before smoothing, have their nodes
 put back (repeated until none), so the mesh stays valid and its minimum never drops.
 """
 

@@ -104,14 +104,14 @@ def test_pair_beats_split_on_the_ninegon():
 
 def test_lattice_seeds_keep_clear_of_the_boundary():
     d = as_domain(DOMAINS["hexagon"])
-    seeds = lattice_seeds(d, 0, 0.05)
+    seeds, pitch = lattice_seeds(d, 0, 0.05)
     assert len(seeds) > 100
     assert shapely.contains_xy(d.polygon, seeds[:, 0], seeds[:, 1]).all()
     # neighbours one pitch apart: the seeds are a square lattice, its pitch near 0.05 and a whole
     # fraction of the longest edge
     gaps = np.linalg.norm(seeds[:, None] - seeds[None], axis=2)
     nearest = np.sort(gaps, axis=1)[:, 1]
-    assert np.allclose(nearest, nearest[0]) and abs(nearest[0] - 0.05) < 0.005
+    assert np.allclose(nearest, pitch) and 0.8 * 0.05 <= pitch <= 1.25 * 0.05
     ring = np.asarray(d.polygon.geoms[0].exterior.coords)
     longest = np.linalg.norm(np.diff(ring, axis=0), axis=1).max()
     assert np.isclose(longest / nearest[0], np.rint(longest / nearest[0]))
