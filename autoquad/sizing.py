@@ -84,10 +84,11 @@ def chord_counts(mesh: Mesh, size) -> tuple[np.ndarray, np.ndarray]:
 def coarse_spacing(domain, size, budget: int = 1500):
     """The front's triangle spacing for a final size ``size``: a number, or a callable if graded.
 
-    The coarse mesh gets about ``budget`` quads (never triangles shorter than 2 x size, so each
-    coarse quad gets at least one division per side): spacing = k x size with
-    k = max(2, sqrt(4.6 N / budget)), N the estimated number of final elements, integral of
-    1 / size^2 over the domain (sampled on a lattice of about 1000 points).
+    The coarse mesh gets about ``budget`` quads: spacing = k x size with
+    k = max(4, sqrt(4.6 N / budget)), N the estimated number of final elements, integral of
+    1 / size^2 over the domain (sampled on a lattice of about 1000 points). With k >= 4 every
+    coarse quad (half a triangle edge) asks for about two divisions or more per side, so rounding
+    the chord counts changes element sizes by at most about a quarter.
     """
     poly = domain.polygon
     x0, y0, x1, y1 = poly.bounds
@@ -99,7 +100,7 @@ def coarse_spacing(domain, size, budget: int = 1500):
         xy = np.asarray(poly.representative_point().coords)[:, :2]
     fn = size_function(size)
     n_fine = poly.area * float(np.mean(size_at(fn, xy) ** -2.0))
-    k = max(2.0, float(np.sqrt(4.6 * n_fine / budget)))
+    k = max(4.0, float(np.sqrt(4.6 * n_fine / budget)))
     if callable(size):
         return lambda p: k * size_at(fn, p)
     return k * float(size)
