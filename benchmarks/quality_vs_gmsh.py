@@ -122,15 +122,18 @@ def _best_time(fn, repeat: int = 3):
 def run_autoquad(poly: Polygon, target: int):
     """(mesh, best seconds, best seconds without the final check) near ``target`` elements.
 
-    The size starts at sqrt(area / target) and is rescaled (up to three times) until the element
-    count is within 10 % of the target (chord counts are whole numbers, so counts move in steps).
+    The size starts at sqrt(area / target) and is rescaled (up to five times) until the element
+    count is within 10 % of the target, else the closest try is kept (chord counts are whole
+    numbers and the lattice pitch snaps to the domain, so counts move in steps).
     """
-    size = np.sqrt(poly.area / target)
-    for _ in range(3):
+    size, tries = np.sqrt(poly.area / target), []
+    for _ in range(5):
         count = autoquad.mesh(poly, size=size, front="pair", check=False).n_cells
+        tries.append((abs(count - target), size))
         if abs(count - target) <= 0.1 * target:
             break
-        size *= np.sqrt(count / target)
+        size *= np.sqrt(count / target) * (1.0 + 0.03 * len(tries))  # nudge off a step
+    size = min(tries)[1]
     mesh, seconds = _best_time(lambda: autoquad.mesh(poly, size=size, front="pair"))
     _, unchecked = _best_time(lambda: autoquad.mesh(poly, size=size, front="pair", check=False))
     return mesh, seconds, unchecked
@@ -172,12 +175,14 @@ def gmsh_quads(poly: Polygon, size: float):
 
 def run_gmsh(poly: Polygon, count: int):
     """Gmsh at about ``count`` quads: the size is calibrated on a run at a tenth of the count,
-    and once more on the full run if that lands more than 10 % off."""
+    then again (up to twice) on full runs that land more than 10 % off."""
     trial = np.sqrt(10.0 * poly.area / count)
     _, quads, _, _ = gmsh_quads(poly, trial)
     size = trial * np.sqrt(len(quads) / count)
     result = gmsh_quads(poly, size)
-    if abs(len(result[1]) - count) > 0.1 * count:
+    for _ in range(2):
+        if abs(len(result[1]) - count) <= 0.1 * count:
+            break
         size *= np.sqrt(len(result[1]) / count)
         result = gmsh_quads(poly, size)
     if result[2] < 1.0:  # short runs: best of three, as for autoquad
@@ -229,7 +234,7 @@ def main(argv=None) -> int:
             print(
                 f"| {name} | {target:.0e} | {aq['elements']} / {gm['elements']}{tri} | {1e3 * t_aq:.1f} / "
                 f"{1e3 * t_gm:.0f} | {ratio:.0f}x | {1e3 * (t_aq - t_unchecked):.0f} | {aq['sj_min']:.3f} / {gm['sj_min']:.3f} | "
-                f"{aq['sj_p1']:.3f} / {gm['sj_p1']:.3f} | {aq['sj_median']:.4f} / {gm['sj_median']:.4f} | "
+                f"{aq['sj_p1']:.3f} / {gm['sj_p1']:.3f} | {aq['sj_median']:.5f} / {gm['sj_median']:.5f} | "
                 f"{aq['angle_min']:.1f} / {gm['angle_min']:.1f} ({corner:.1f}) | {aq['angle_max']:.1f} / "
                 f"{gm['angle_max']:.1f} | {aq['share_45_135']:.4f} / {gm['share_45_135']:.4f} | "
                 f"{', '.join(missed) or '-'} |",

@@ -114,3 +114,17 @@ def test_random_polygons_stay_valid_with_pair_and_smoothing(poly, kind):
     m = autoquad.mesh(poly, kind, size=0.08, front="pair", smooth=True)  # mesh() runs check()
     assert np.isclose(m.domain.area, poly.area)
     assert (corner_cross(m.points, m.corners) > 0).all()
+
+
+def test_max_min_pass_lifts_the_worst_quads():
+    """Measured: hexagon (pair) min 0.775 -> 0.785; ninegon (split) second-worst 0.507 -> 0.653
+    (its worst, 0.447, sits at the domain's 26.6-degree corner and cannot move)."""
+    hexagon = coarse_mesh(DOMAINS["hexagon"], front="pair")
+    plain, lifted = smooth(hexagon, lift_rounds=0), smooth(hexagon)
+    assert scaled_jacobian(lifted.points, lifted.corners).min() >= scaled_jacobian(plain.points, plain.corners).min() + 0.005
+    ninegon = coarse_mesh(shapely.Polygon(NINEGON_RING), front="split")
+    plain, lifted = smooth(ninegon, lift_rounds=0), smooth(ninegon)
+    worst_plain = np.sort(scaled_jacobian(plain.points, plain.corners))[:2]
+    worst_lifted = np.sort(scaled_jacobian(lifted.points, lifted.corners))[:2]
+    assert np.isclose(worst_lifted[0], worst_plain[0]) and worst_lifted[1] >= worst_plain[1] + 0.1
+    check(lifted)
