@@ -174,7 +174,7 @@ def smooth(
     mesh: Mesh,
     sweeps: int = 8,
     laplacian_sweeps: int = 2,
-    settled: float = 1e-3,
+    settled: float = 1e-5,
     lift_rounds: int = 4,
     lift_below: float = 0.9,
 ) -> Mesh:

@@ -88,7 +88,7 @@ def test_smoothing_a_distorted_interior_node_recovers_the_square():
     quads = np.stack([v(a, b), v(a + 1, b), v(a + 1, b + 1), v(a, b + 1)], axis=1)
     mesh = autoquad.Mesh(pts, quads)
     assert np.allclose(smooth(mesh, settled=0.0).points[4], (1.0, 1.0), atol=1e-3)  # from 0.3 off
-    relaxed = smooth(mesh)  # stops moving a node once its quads score above 1 - 1e-3
+    relaxed = smooth(mesh)  # stops moving a node once its quads score above 1 - 1e-5
     assert scaled_jacobian(relaxed.points, relaxed.corners).min() > 1 - 2e-3
 
 
