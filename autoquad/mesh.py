@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .boundary import Boundary, boundary, boundary_names
 from .elements import element, kind_of_width
 from .errors import OptionError
 
@@ -57,7 +58,15 @@ def edge_table(corners: np.ndarray, n_points: int | None = None) -> EdgeTable:
     hi = np.maximum(ends[..., 0], ends[..., 1])
     base = np.int64(n_points if n_points is not None else (int(corners.max()) + 1 if m else 1))
     keys = (lo * base + hi).ravel()
-    uniq, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+    order = np.argsort(keys, kind="stable")  # timsort: fast on the runs structured meshes have
+    ordered = keys[order]
+    new_edge = np.empty(len(keys), dtype=bool)
+    new_edge[:1] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=new_edge[1:])
+    inverse = np.empty(len(keys), dtype=np.int64)
+    inverse[order] = np.cumsum(new_edge) - 1
+    uniq = ordered[new_edge]
+    counts = np.bincount(inverse, minlength=len(uniq))
     edges = np.stack([uniq // base, uniq % base], axis=1)
     return EdgeTable(
         edges=edges,
@@ -184,6 +193,15 @@ class Mesh:
     def edges(self) -> np.ndarray:
         """(E, 2) unique corner edges, lower node id first."""
         return self.edge_table.edges
+
+    @property
+    def boundary_names(self) -> tuple[str, ...]:
+        """Every boundary tag: ring names, then input-edge names (see autoquad.boundary)."""
+        return boundary_names(self)
+
+    def boundary(self, name: str) -> Boundary:
+        """Edges (B', p+1) in Gmsh line order and sorted unique nodes of boundary tag ``name``."""
+        return boundary(self, name)
 
     def replace(self, **changes) -> "Mesh":
         """A new Mesh with some fields changed."""
