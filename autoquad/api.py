@@ -48,7 +48,7 @@ def mesh(
     front: str = "split",
     min_angle: float = 30.0,
     max_area: float | None = None,
-    smooth: bool = True,
+    smooth: bool | None = None,
     check: bool = True,
 ) -> Mesh:
     """Mesh ``geometry`` with conforming, convex, counter-clockwise quadrilaterals of ``kind``.
@@ -64,7 +64,8 @@ def mesh(
                then every quad into four: near-square coarse quads)
     min_angle  minimum triangle angle of the constrained triangulation, degrees
     max_area   maximum triangle area of the triangulation (finer coarse mesh)
-    smooth     smooth the coarse mesh first (boundary nodes stay on their input edges)
+    smooth     smooth the coarse mesh first (boundary nodes stay on their input edges); default
+               on for "pair", off for "split" (whose meshes stay as the paper's method makes them)
     check      run :func:`autoquad.check` on the result (on by default)
     """
     domain = as_domain(geometry)
@@ -73,6 +74,7 @@ def mesh(
     if size is not None and divisions is not None:
         raise OptionError(f"expected divisions or size, not both; got divisions={divisions!r}, size={size!r}")
     spacing = None if size is None or max_area is not None else coarse_spacing(domain, size)
+    smooth = front == "pair" if smooth is None else bool(smooth)
     coarse = coarse_mesh(domain, front=front, min_angle=min_angle, max_area=max_area, spacing=spacing, smooth=smooth)
     if size is not None:
         m, n = chord_counts(coarse, size)

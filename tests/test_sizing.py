@@ -108,6 +108,17 @@ def test_size_from_the_domain_properties():
     assert 0.75 * 0.02 <= np.median(fine_edge_lengths(m)) <= 1.25 * 0.02
 
 
+def test_size_from_a_geojson_feature():
+    feature = {
+        "type": "Feature",
+        "properties": {"size": 0.03},
+        "geometry": shapely.geometry.mapping(DOMAINS["ninegon"]),
+    }
+    m = autoquad.mesh(feature, front="pair")
+    assert 0.75 * 0.03 <= np.median(fine_edge_lengths(m)) <= 1.25 * 0.03
+    assert autoquad.mesh(feature, front="pair", size=0.06).n_cells < 0.4 * m.n_cells  # an argument wins
+
+
 def test_higher_order_kinds_with_size():
     m = autoquad.mesh(DOMAINS["triangle"], "quad9", size=0.1, front="pair")
     assert m.kind == "quad9"
