@@ -53,7 +53,9 @@ def _add_mesh(p: argparse.ArgumentParser) -> None:
         help="mesh file; the suffix chooses the format: .msh .vtu .xdmf .inp .npz .json",
     )
     p.add_argument("--kind", default="quad4", choices=list(autoquad.KINDS), help="element kind")
-    p.add_argument("--divisions", type=_divisions, default=1, help="N or M,N divisions per coarse quad")
+    p.add_argument("--divisions", type=_divisions, default=None, help="N or M,N divisions per coarse quad (default 1)")
+    p.add_argument("--size", type=float, default=None, help="target element edge length (instead of --divisions)")
+    p.add_argument("--front", default="split", choices=["split", "pair"], help="coarse decomposition of the front")
     p.add_argument("--min-angle", type=float, default=30.0, help="minimum triangle angle, degrees")
     p.add_argument("--max-area", type=float, default=None, help="maximum triangle area of the front")
     _add_output_options(p)
@@ -64,7 +66,8 @@ def _add_mesh(p: argparse.ArgumentParser) -> None:
 
 def _run_mesh(args, out) -> int:
     mesh = autoquad.mesh(
-        args.input, kind=args.kind, divisions=args.divisions, min_angle=args.min_angle, max_area=args.max_area
+        args.input, kind=args.kind, divisions=args.divisions, min_angle=args.min_angle, max_area=args.max_area,
+        size=args.size, front=args.front,
     )
     _write(mesh, args.output, args)
     print(f"{args.output}: {mesh.n_cells} {mesh.kind} elements, {mesh.n_points} nodes", file=out)

@@ -136,3 +136,17 @@ def test_higher_order_kinds_with_size():
 def test_bad_sizes_raise_option_errors(kwargs, message):
     with pytest.raises(OptionError, match=message):
         autoquad.mesh(DOMAINS["triangle"], front="pair", **kwargs)
+
+
+def test_cli_size_and_pair_front(tmp_path, capsys):
+    from autoquad.cli import main
+
+    out = tmp_path / "m.npz"
+    wkt = shapely.Polygon(NINEGON_RING).wkt
+    assert main(["mesh", wkt, "-o", str(out), "--size", "0.05", "--front", "pair"]) == 0
+    data = np.load(out)
+    p = data["points"][data["cells"]]
+    median = np.median(np.linalg.norm(np.roll(p, -1, axis=1) - p, axis=2))
+    assert 0.75 * 0.05 <= median <= 1.25 * 0.05
+    assert main(["mesh", wkt, "-o", str(out), "--size", "0.05", "--divisions", "2"]) == 2
+    assert "divisions or size" in capsys.readouterr().err
