@@ -55,7 +55,13 @@ def size_function(size):
 
 def size_at(size, xy: np.ndarray) -> np.ndarray:
     """Evaluate a size callable at ``xy`` (P, 2); expects positive finite values (P,)."""
-    values = np.broadcast_to(np.asarray(size(xy), dtype=float), (len(xy),))
+    try:
+        values = np.broadcast_to(np.asarray(size(xy), dtype=float), (len(xy),))
+    except (TypeError, ValueError) as exc:
+        raise OptionError(
+            f"size: expected the callable to return one positive number per position, shape ({len(xy)},), "
+            f"for positions of shape {xy.shape}; got an error: {exc}"
+        ) from None
     bad = ~(np.isfinite(values) & (values > 0))
     if bad.any():
         i = int(np.flatnonzero(bad)[0])

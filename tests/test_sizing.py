@@ -131,6 +131,7 @@ def test_higher_order_kinds_with_size():
         (dict(size=-1.0), "positive"),
         (dict(size="big"), "positive"),
         (dict(size=lambda xy: -np.ones(len(xy))), "positive finite size"),
+        (dict(size=lambda xy: np.ones((len(xy), 2))), "one positive number per position"),
     ],
 )
 def test_bad_sizes_raise_option_errors(kwargs, message):
