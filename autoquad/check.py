@@ -47,9 +47,12 @@ def corner_cross(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
 
 
 def element_areas(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
-    """(M,) signed areas of straight-sided quads by the shoelace formula."""
+    """(M,) signed areas of straight-sided quads: half the cross product of the diagonals.
+
+    Differences only, so far-off coordinates (e.g. projected GIS data) lose no digits.
+    """
     x, y = points[:, 0][corners], points[:, 1][corners]
-    return 0.5 * (x * y[:, NEXT] - y * x[:, NEXT]).sum(axis=1)
+    return 0.5 * ((x[:, 2] - x[:, 0]) * (y[:, 3] - y[:, 1]) - (y[:, 2] - y[:, 0]) * (x[:, 3] - x[:, 1]))
 
 
 def _scale(mesh: Mesh) -> float:
@@ -147,6 +150,9 @@ def _check_hanging(mesh: Mesh, boundary: np.ndarray, scale: float, rtol: float):
     xy, ends = mesh.points[node], mesh.points[boundary[li]]
     tol = rtol * scale
     inside = (np.linalg.norm(ends[:, 0] - xy, axis=1) > tol) & (np.linalg.norm(ends[:, 1] - xy, axis=1) > tol)
+    if inside.any():  # a node of another piece may touch an edge (parts touching at a point)
+        piece = _pieces(mesh)
+        inside[inside] = piece[node[inside]] == piece[boundary[li[inside], 0]]
     if inside.any():
         hit = node[inside][:SHOWN]
         cells = np.flatnonzero(np.isin(mesh.corners, hit).any(axis=1))
@@ -229,6 +235,47 @@ def _pieces(mesh: Mesh) -> np.ndarray:
     return connected_components(graph, directed=False)[1]
 
 
+def _input_segments(domain):
+    """Start and end points (S, 2) of every edge of every ring, and each ring's first index (R+1,)."""
+    polys = getattr(domain, "geoms", [domain])
+    rings = [np.asarray(r.coords)[:, :2] for poly in polys for r in [poly.exterior, *poly.interiors]]
+    offsets = np.cumsum([0] + [len(r) - 1 for r in rings])
+    return np.concatenate([r[:-1] for r in rings]), np.concatenate([r[1:] for r in rings]), offsets
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(P,) distance of points p (P, 2) to segments a -> b (P, 2)."""
+    ab = b - a
+    t = np.clip(((p - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), np.finfo(float).tiny), 0.0, 1.0)
+    return np.linalg.norm(p - a - t[:, None] * ab, axis=1)
+
+
+def _off_boundary(mesh: Mesh, domain, probes: np.ndarray, tol: float) -> np.ndarray:
+    """(3, B) True where a probe (ends and midpoint of each boundary edge) is off the boundary.
+
+    Edges tagged with their input edge (the mesh's own domain) are measured against that edge
+    alone; the others against the whole boundary.
+    """
+    n = len(mesh.boundary_edges)
+    off = np.zeros((3, n), dtype=bool)
+    tagged = np.zeros(n, dtype=bool)
+    if domain is mesh.domain:
+        starts, ends, offsets = _input_segments(domain)
+        ring, seg = mesh.boundary_ring, mesh.boundary_segment
+        tagged = (seg >= 0) & (ring < len(offsets) - 1)
+        if tagged.any():
+            ring_len = np.diff(offsets)[ring[tagged]]
+            tagged[tagged] = seg[tagged] < ring_len
+        flat = offsets[ring[tagged]] + seg[tagged]
+        for k in range(3):
+            off[k, tagged] = _segment_distance(probes[k][tagged], starts[flat], ends[flat]) > tol
+    rest = np.flatnonzero(~tagged)
+    if len(rest):
+        pts = shapely.points(probes[:, rest].reshape(-1, 2))
+        off[:, rest] = (shapely.distance(domain.boundary, pts) > tol).reshape(3, -1)
+    return off
+
+
 def _check_domain(mesh: Mesh, domain, scale: float, rtol: float):
     areas = element_areas(mesh.points, mesh.corners)
     total, want = float(areas.sum()), float(domain.area)
@@ -238,13 +285,14 @@ def _check_domain(mesh: Mesh, domain, scale: float, rtol: float):
     if not len(edges):
         return
     ends = mesh.points[edges]
-    probes = np.concatenate([ends[:, 0], ends[:, 1], ends.mean(axis=1)])
-    off = shapely.distance(domain.boundary, shapely.points(probes)) > rtol * scale
+    probes = np.stack([ends[:, 0], ends[:, 1], ends.mean(axis=1)])  # (3, B, 2)
+    off = _off_boundary(mesh, domain, probes, rtol * scale).any(axis=0)
     if off.any():
-        bad = np.flatnonzero(off.reshape(3, -1).any(axis=0))[:SHOWN]
+        bad = np.flatnonzero(off)[:SHOWN]
         raise ConformityError(
-            f"expected every boundary edge on the domain's boundary, got {int(off.reshape(3, -1).any(0).sum())} "
-            f"edges off it, e.g. nodes {edges[bad].tolist()}"
+            f"expected every boundary edge on the domain's boundary (on the input edge it is tagged "
+            f"with), got {int(off.sum())} edges off it, e.g. nodes {edges[bad].tolist()} "
+            f"at {mesh.points[edges[bad[0]]].tolist()}"
         )
     length = float(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).sum())
     if abs(length - domain.boundary.length) > rtol * domain.boundary.length * 10:

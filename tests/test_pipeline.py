@@ -135,3 +135,20 @@ def test_random_polygons(poly, kind, divisions):
         return
     m = autoquad.mesh(poly, kind=kind, divisions=divisions)
     assert_valid(m, poly)
+
+
+def test_part_touching_the_middle_of_another_parts_edge():
+    # GEOS-valid: the triangle's apex (1, 0.5) lies inside the square's right edge
+    mp = shapely.MultiPolygon([shapely.box(0, 0, 1, 1), shapely.Polygon([(1, 0.5), (2, 0), (2, 1)])])
+    m = autoquad.mesh(mp, kind="quad8", divisions=2)
+    assert_valid(m, mp)
+
+
+def test_far_off_coordinates_keep_the_area():
+    # projected GIS data: a 100 m parcel 5e6 m from the origin
+    far = shapely.affinity.translate(DOMAINS["ninegon"], 5e6, 4e6)
+    far = shapely.affinity.scale(far, 100, 100, origin=(5e6, 4e6))
+    m = autoquad.mesh(far, kind="quad9", divisions=3)
+    autoquad.check(m)
+    area = element_areas(m.points, m.corners).sum()
+    assert abs(area - far.area) <= 1e-9 * far.area
