@@ -7,7 +7,7 @@
 """
 
 from . import errors, io
-from .api import coarse_mesh, mesh
+from .api import Plan, coarse_mesh, mesh, plan
 from .batch import mesh_many
 from .check import check
 from .elements import KINDS, element
@@ -28,6 +28,7 @@ __all__ = [
     "Domain",
     "KINDS",
     "Mesh",
+    "Plan",
     "Quality",
     "align",
     "as_domain",
@@ -41,6 +42,7 @@ __all__ = [
     "mesh_many",
     "plot",
     "quality",
+    "plan",
     "refine",
     "upgrade",
     "write_report",

@@ -3,18 +3,22 @@
 from __future__ import annotations
 
 import numbers
+from dataclasses import dataclass
+
+import numpy as np
 
 from .check import check as check_mesh
 from .errors import OptionError
 from .front import FRONTS
 from .geometry import as_domain
-from .lattice import lattice_mesh
+from .elements import element
+from .lattice import lattice_mesh, lattice_size
 from .mesh import Mesh
 from .refine import align, division_counts
 from .sizing import chord_counts, coarse_spacing
 from .smooth import smooth as smooth_mesh
 
-__all__ = ["mesh", "coarse_mesh"]
+__all__ = ["Plan", "coarse_mesh", "mesh", "plan"]
 
 
 def coarse_mesh(
@@ -37,6 +41,62 @@ def coarse_mesh(
         raise OptionError(f"front: expected one of {', '.join(FRONTS)}, got {front!r}") from None
     coarse = make(as_domain(geometry), min_angle=min_angle, max_area=max_area, spacing=spacing)
     return smooth_mesh(coarse) if smooth else coarse
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What :func:`mesh` will build, before it builds it: coarse quads, counts and kind.
+
+    coarse  the coarse quad4 mesh (C quads); m, n  (C,) divisions of each coarse quad
+    """
+
+    coarse: Mesh
+    m: np.ndarray
+    n: np.ndarray
+    kind: str
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """(elements, nodes) of the mesh this plan builds, without building it."""
+        return lattice_size(self.coarse, self.m, self.n, self.kind)
+
+    def build(self, check: bool = True) -> Mesh:
+        """The mesh: every coarse quad divided m x n into elements of ``kind``, then checked."""
+        result = lattice_mesh(self.coarse, self.m, self.n, self.kind)
+        if check:
+            check_mesh(result)
+        return result
+
+
+def plan(
+    geometry,
+    kind: str = "quad4",
+    divisions=None,
+    *,
+    size=None,
+    front: str = "split",
+    min_angle: float = 30.0,
+    max_area: float | None = None,
+    smooth: bool | None = None,
+) -> Plan:
+    """The coarse mesh and division counts :func:`mesh` uses (same arguments, no check)."""
+    domain = as_domain(geometry)
+    element(kind)
+    if size is None and divisions is None:
+        size = domain.properties.get("size")
+    if size is not None and divisions is not None:
+        raise OptionError(f"expected divisions or size, not both; got divisions={divisions!r}, size={size!r}")
+    spacing = None if size is None or max_area is not None else coarse_spacing(domain, size)
+    smooth = front == "pair" if smooth is None else bool(smooth)
+    coarse = coarse_mesh(domain, front=front, min_angle=min_angle, max_area=max_area, spacing=spacing, smooth=smooth)
+    if size is not None:
+        m, n = chord_counts(coarse, size)
+    else:
+        divisions = 1 if divisions is None else divisions
+        m, n = division_counts(divisions, coarse.n_cells)
+        if not isinstance(divisions, numbers.Integral) and (m != n).any():
+            coarse = align(coarse)
+    return Plan(coarse, m, n, kind)
 
 
 def mesh(
@@ -68,22 +128,6 @@ def mesh(
                on for "pair", off for "split" (whose meshes stay as the paper's method makes them)
     check      run :func:`autoquad.check` on the result (on by default)
     """
-    domain = as_domain(geometry)
-    if size is None and divisions is None:
-        size = domain.properties.get("size")
-    if size is not None and divisions is not None:
-        raise OptionError(f"expected divisions or size, not both; got divisions={divisions!r}, size={size!r}")
-    spacing = None if size is None or max_area is not None else coarse_spacing(domain, size)
-    smooth = front == "pair" if smooth is None else bool(smooth)
-    coarse = coarse_mesh(domain, front=front, min_angle=min_angle, max_area=max_area, spacing=spacing, smooth=smooth)
-    if size is not None:
-        m, n = chord_counts(coarse, size)
-    else:
-        divisions = 1 if divisions is None else divisions
-        m, n = division_counts(divisions, coarse.n_cells)
-        if not isinstance(divisions, numbers.Integral) and (m != n).any():
-            coarse = align(coarse)
-    result = lattice_mesh(coarse, m, n, kind)
-    if check:
-        check_mesh(result)
-    return result
+    return plan(
+        geometry, kind, divisions, size=size, front=front, min_angle=min_angle, max_area=max_area, smooth=smooth
+    ).build(check)

@@ -40,29 +40,26 @@ from typing import Callable
 
 import numpy as np
 
-from .api import coarse_mesh, mesh
+from .api import plan
 from .batch_sources import Feature, output_names, read_features, to_domain
-from .elements import element
 from .errors import AutoquadError, FormatError, OptionError
 from .io import formats_holding, write
 from .mesh import Mesh
 from .quality import corner_quality
-from .refine import division_counts
 
 __all__ = [
     "BatchSummary",
     "ElementLimitError",
     "Result",
     "WorkerCrashError",
-    "estimate_size",
     "mesh_many",
     "min_scaled_jacobian",
     "run_batch",
 ]
 
 DEFAULT_MAX_ELEMENTS = 1_000_000
-MESH_OPTIONS = ("kind", "divisions", "front", "min_angle", "max_area")
-PROPERTY_OPTIONS = ("kind", "divisions", "min_angle", "max_area")
+MESH_OPTIONS = ("kind", "divisions", "size", "front", "min_angle", "max_area", "smooth", "check")
+PROPERTY_OPTIONS = ("kind", "divisions", "size", "min_angle", "max_area")
 FORMATS = ("npz", "msh", "vtu", "json")
 MARKERS = ".autoquad"
 SUMMARY_FIELDS = (
@@ -83,26 +80,6 @@ class ElementLimitError(OptionError):
 # one feature
 
 
-def estimate_size(coarse: Mesh, divisions, kind: str) -> tuple[int, int]:
-    """(elements, nodes) of ``coarse`` (a conforming quad4 mesh) divided by ``divisions`` as ``kind``.
-
-    Elements F = sum of m * n over the coarse quads. Corner vertices V and edges E of the divided
-    mesh follow from the per-edge counts (m on local edges 0 and 2, n on 1 and 3); the nodes of
-    ``kind`` (order p, k nodes) are V + (p - 1) E + (k - 4p) F, e.g. V + E + F for quad9.
-    """
-    m, n = division_counts(divisions, coarse.n_cells)
-    table = coarse.edge_table
-    per_edge = np.zeros(len(table.edges), dtype=np.int64)
-    per_edge[table.cell_edges[:, [0, 2]]] = m[:, None]
-    per_edge[table.cell_edges[:, [1, 3]]] = n[:, None]
-    n_vertices = len(np.unique(coarse.corners))
-    faces = int((m * n).sum())
-    vertices = n_vertices + int((per_edge - 1).sum()) + int(((m - 1) * (n - 1)).sum())
-    edges = int(per_edge.sum()) + int(((m - 1) * n + (n - 1) * m).sum())
-    spec = element(kind)
-    return faces, vertices + (spec.order - 1) * edges + (spec.n_nodes - 4 * spec.order) * faces
-
-
 def min_scaled_jacobian(mesh: Mesh) -> float:
     """Smallest Verdict scaled Jacobian over the elements of ``mesh`` (NaN for no elements)."""
     if mesh.n_cells == 0:
@@ -111,20 +88,19 @@ def min_scaled_jacobian(mesh: Mesh) -> float:
 
 
 def _mesh_feature(geometry, options: dict, max_elements: int) -> Mesh:
-    """autoquad.mesh(geometry, **options) after refusing an estimate above ``max_elements``."""
-    coarse = coarse_mesh(
-        geometry, front=options.get("front", "split"), min_angle=options.get("min_angle", 30.0),
-        max_area=options.get("max_area"),
-    )
-    kind, divisions = options.get("kind", "quad4"), options.get("divisions", 1)
-    elements, nodes = estimate_size(coarse, divisions, kind)
+    """autoquad.mesh(geometry, **options), refused when its plan has more than ``max_elements``."""
+    options = dict(options)
+    check = options.pop("check", True)
+    made = plan(geometry, **options)
+    elements, nodes = made.size
     if elements > max_elements:
+        how = f"size {options['size']!r}" if options.get("size") is not None else f"divisions {options.get('divisions') or 1!r}"
         raise ElementLimitError(
             f"max_elements: expected at most {max_elements:,} elements, got an estimate of {elements:,} "
-            f"elements and {nodes:,} nodes ({coarse.n_cells:,} coarse quads, divisions {divisions!r}, "
-            f"{kind}); raise max_elements or use fewer divisions"
+            f"elements and {nodes:,} nodes ({made.coarse.n_cells:,} coarse quads, {how}, {made.kind}); "
+            "raise max_elements, or use fewer divisions or a larger size"
         )
-    return mesh(geometry, **options)
+    return made.build(check)
 
 
 def _options_from(properties: dict, base: dict, where: str) -> dict:
@@ -141,7 +117,7 @@ def _options_from(properties: dict, base: dict, where: str) -> dict:
                 value = tuple(value)
             elif not isinstance(value, int) or isinstance(value, bool):
                 raise OptionError(f"{where}: property divisions: expected an integer or [m, n], got {value!r}")
-        if name in ("min_angle", "max_area") and not (isinstance(value, (int, float)) and not isinstance(value, bool)):
+        if name in ("size", "min_angle", "max_area") and not (isinstance(value, (int, float)) and not isinstance(value, bool)):
             raise OptionError(f"{where}: property {name}: expected a number, got {value!r}")
         options[name] = value
     return options
@@ -399,7 +375,7 @@ def mesh_many(
     max_elements  refuse a geometry whose estimated mesh has more elements (ElementLimitError)
     dask          a Dask scheduler address or distributed.Client to run on instead of processes
     progress      called as progress(done, total, result) after each result
-    options       kind, divisions, front, min_angle, max_area (as for autoquad.mesh)
+    options       kind, divisions, size, front, min_angle, max_area, smooth, check (as for autoquad.mesh)
 
     Worker processes start through multiprocessing's forkserver: a script calling this with
     jobs >= 1 needs the usual ``if __name__ == "__main__":`` guard.
@@ -493,7 +469,7 @@ def run_batch(
     force       redo every feature, even those complete from an earlier run (a feature is complete
                 when its geometry, properties, options and format are unchanged; the element limit
                 alone does not count: a mesh already made is kept)
-    properties  take kind, divisions, min_angle, max_area from each feature's properties
+    properties  take kind, divisions, size, min_angle, max_area from each feature's properties
     jobs, max_elements, dask, progress, options: as for :func:`mesh_many`; with ``dask``, the
     workers write into ``out``, which must be on a file system they share.
 

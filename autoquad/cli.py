@@ -46,18 +46,29 @@ def _add_output_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--msh-version", choices=["4.1", "2.2"], help="Gmsh MSH version for .msh output")
 
 
+def _add_meshing_options(p: argparse.ArgumentParser) -> None:
+    """The options of autoquad.mesh, shared by ``mesh`` and ``batch``."""
+    p.add_argument("--kind", default="quad4", choices=list(autoquad.KINDS), help="element kind")
+    how = p.add_mutually_exclusive_group()
+    how.add_argument("--divisions", type=_divisions, default=None, help="N or M,N divisions per coarse quad (default 1)")
+    how.add_argument("--size", type=float, default=None, help="target element edge length (instead of --divisions)")
+    p.add_argument("--front", default="split", choices=["split", "pair"], help="coarse decomposition of the front")
+    p.add_argument("--min-angle", type=float, default=30.0, help="minimum triangle angle, degrees")
+    p.add_argument("--max-area", type=float, default=None, help="maximum triangle area of the front")
+
+
+def _meshing_options(args) -> dict:
+    names = ("kind", "divisions", "size", "front", "min_angle", "max_area")
+    return {name: getattr(args, name) for name in names}
+
+
 def _add_mesh(p: argparse.ArgumentParser) -> None:
     p.add_argument("input", help="polygon: .geojson / .json / .wkt file, or WKT / GeoJSON text")
     p.add_argument(
         "-o", "--output", type=Path, required=True,
         help="mesh file; the suffix chooses the format: .msh .vtu .xdmf .inp .npz .json",
     )
-    p.add_argument("--kind", default="quad4", choices=list(autoquad.KINDS), help="element kind")
-    p.add_argument("--divisions", type=_divisions, default=None, help="N or M,N divisions per coarse quad (default 1)")
-    p.add_argument("--size", type=float, default=None, help="target element edge length (instead of --divisions)")
-    p.add_argument("--front", default="split", choices=["split", "pair"], help="coarse decomposition of the front")
-    p.add_argument("--min-angle", type=float, default=30.0, help="minimum triangle angle, degrees")
-    p.add_argument("--max-area", type=float, default=None, help="maximum triangle area of the front")
+    _add_meshing_options(p)
     _add_output_options(p)
     p.add_argument("--report", type=Path, help="quality report file (.json, .md or .html)")
     p.add_argument("--plot", type=Path, help="picture of the mesh (.png, .svg or .pdf)")
@@ -65,10 +76,7 @@ def _add_mesh(p: argparse.ArgumentParser) -> None:
 
 
 def _run_mesh(args, out) -> int:
-    mesh = autoquad.mesh(
-        args.input, kind=args.kind, divisions=args.divisions, min_angle=args.min_angle, max_area=args.max_area,
-        size=args.size, front=args.front,
-    )
+    mesh = autoquad.mesh(args.input, **_meshing_options(args))
     _write(mesh, args.output, args)
     print(f"{args.output}: {mesh.n_cells} {mesh.kind} elements, {mesh.n_points} nodes", file=out)
     if args.plot:
@@ -171,13 +179,10 @@ def _add_batch(p: argparse.ArgumentParser) -> None:
     p.add_argument("inputs", nargs="+", metavar="INPUT", help="GeoJSON file, folder of .geojson/.wkt files, vector file")
     p.add_argument("--out", type=Path, required=True, help="output folder (one mesh per feature, summary.json/.csv)")
     p.add_argument("--format", default="npz", choices=FORMATS, help="mesh file format")
-    p.add_argument("--kind", default="quad4", choices=list(autoquad.KINDS), help="element kind")
-    p.add_argument("--divisions", type=_divisions, default=1, help="N or M,N divisions per coarse quad")
-    p.add_argument("--min-angle", type=float, default=30.0, help="minimum triangle angle, degrees")
-    p.add_argument("--max-area", type=float, default=None, help="maximum triangle area of the front")
+    _add_meshing_options(p)
     p.add_argument("--jobs", type=int, default=1, help="worker processes (0: in this process)")
     p.add_argument("--force", action="store_true", help="redo features whose outputs are complete")
-    p.add_argument("--properties", action="store_true", help="take kind/divisions/min_angle/max_area from feature properties")
+    p.add_argument("--properties", action="store_true", help="take kind/divisions/size/min_angle/max_area from feature properties")
     p.add_argument("--max-elements", type=int, default=DEFAULT_MAX_ELEMENTS, help="refuse features estimated above this")
     p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on the Dask scheduler at ADDRESS")
     quiet = p.add_mutually_exclusive_group()
@@ -209,7 +214,7 @@ def _run_batch(args, out) -> int:
         args.inputs, args.out, format=args.format, force=args.force, jobs=args.jobs,
         properties=args.properties, max_elements=args.max_elements, dask=args.dask,
         progress=_progress_bar(sys.stderr) if show else None,
-        kind=args.kind, divisions=args.divisions, min_angle=args.min_angle, max_area=args.max_area,
+        **_meshing_options(args),
     )
     if args.json:
         json.dump(summary.as_dict(), out, default=str)

@@ -32,7 +32,7 @@ from .elements import element
 from .errors import OptionError
 from .mesh import Mesh, edge_table
 
-__all__ = ["lattice_mesh"]
+__all__ = ["lattice_mesh", "lattice_size"]
 
 
 def _compact_corners(mesh: Mesh):
@@ -196,3 +196,22 @@ def _fine_boundary(mesh, remap, table, n_corners, m, n, chains):
             rows = out_start[slot[hit]][:, None] + np.arange(c.shape[1] - 1)
             edges[rows.ravel()] = np.stack([c[:, :-1], c[:, 1:]], axis=-1).reshape(-1, 2)
     return edges, np.repeat(mesh.boundary_ring, pieces), np.repeat(mesh.boundary_segment, pieces)
+
+
+def lattice_size(mesh: Mesh, m, n, kind: str) -> tuple[int, int]:
+    """(elements, nodes) that :func:`lattice_mesh` makes, counted without making them.
+
+    Elements F = sum of m * n. The divided corner mesh has V vertices and E edges; a kind of
+    order p with k nodes has V + (p - 1) E + (k - 4 p) F nodes (e.g. V + E + F for quad9).
+    """
+    kind = element(kind)
+    _, quads, _ = _compact_corners(mesh)
+    m = np.broadcast_to(np.asarray(m, dtype=np.int64), (len(quads),))
+    n = np.broadcast_to(np.asarray(n, dtype=np.int64), (len(quads),))
+    table = edge_table(quads)
+    steps = _edge_counts(table, quads, m, n)
+    faces = int((m * n).sum())
+    vertices = int(quads.max(initial=-1)) + 1 + int((steps - 1).sum()) + int(((m - 1) * (n - 1)).sum())
+    edges = int(steps.sum()) + int(((m - 1) * n + (n - 1) * m).sum())
+    p = kind.order
+    return faces, vertices + (p - 1) * edges + (kind.n_nodes - 4 * p) * faces

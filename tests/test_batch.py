@@ -16,7 +16,7 @@ from shapely.geometry import mapping, shape
 
 import autoquad
 from autoquad import batch
-from autoquad.batch import ElementLimitError, WorkerCrashError, estimate_size, mesh_many, min_scaled_jacobian, run_batch
+from autoquad.batch import ElementLimitError, WorkerCrashError, mesh_many, min_scaled_jacobian, run_batch
 from autoquad.batch_sources import Feature, output_names, read_features
 from autoquad.cli import main
 from autoquad.mesh import Mesh
@@ -88,21 +88,12 @@ def comparable_rows(folder):
 # --- estimate and quality --------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kind", list(autoquad.KINDS))
-@pytest.mark.parametrize("divisions", [1, 3])
-def test_estimate_equals_the_mesh_built(kind, divisions):
-    for name in ("l-shape-hole", "ninegon", "star40"):
-        coarse = autoquad.coarse_mesh(DOMAINS[name])
-        made = autoquad.mesh(DOMAINS[name], kind=kind, divisions=divisions)
-        assert estimate_size(coarse, divisions, kind) == (made.n_cells, made.n_points)
-
-
-def test_estimate_matches_the_paper_node_counts():
-    # elements.md: a quadrilateral divided 4 x 4 has 65 nodes as quad8, 161 as quad17, 289 as quad25
-    square = autoquad.manual([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2, 3]])
-    assert [estimate_size(square, 4, k)[1] for k in ("quad8", "quad17", "quad25")] == [65, 161, 289]
-    # divided 8 x 9 (72 quads): 90, 251 and 323 nodes as quad4, quad8 and quad9
-    assert [estimate_size(square, (8, 9), k) for k in ("quad4", "quad8", "quad9")] == [(72, 90), (72, 251), (72, 323)]
+def test_element_limit_follows_size():
+    fine = mesh_many([DOMAINS["ninegon"]], jobs=0, size=0.002, front="pair", max_elements=50_000)[0]
+    assert fine.status == "failed" and isinstance(fine.error, ElementLimitError)
+    assert "size 0.002" in str(fine.error)
+    coarse = mesh_many([DOMAINS["ninegon"]], jobs=0, size=0.05, front="pair", max_elements=50_000)[0]
+    assert coarse.status == "ok" and coarse.n_elements < 50_000
 
 
 @pytest.mark.parametrize(

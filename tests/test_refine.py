@@ -144,3 +144,30 @@ def test_upgrade_keeps_boundary_tags():
     assert len(fine.boundary_edges) == 3 * len(coarse.boundary_edges)
     assert np.bincount(fine.boundary_ring).tolist() == (3 * np.bincount(coarse.boundary_ring)).tolist()
     assert fine.ring_names == ("outer", "hole-0")
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("divisions", [1, 3, (2, 3)])
+def test_plan_size_equals_the_mesh_built(kind, divisions):
+    coarse = autoquad.Mesh(NINEGON_POINTS, NINEGON_QUADS)
+    from autoquad.lattice import lattice_size
+    from autoquad.refine import division_counts
+
+    m, n = division_counts(divisions, coarse.n_cells)
+    made = autoquad.refine(coarse, divisions, kind)
+    assert lattice_size(coarse, m, n, kind) == (made.n_cells, made.n_points)
+
+
+def test_plan_size_matches_the_paper_node_counts():
+    from autoquad.lattice import lattice_size
+
+    quad = one_quad()
+    assert [lattice_size(quad, 4, 4, k)[1] for k in ("quad8", "quad17", "quad25")] == [65, 161, 289]
+    assert [lattice_size(quad, 8, 9, k) for k in ("quad4", "quad8", "quad9")] == [(72, 90), (72, 251), (72, 323)]
+
+
+@pytest.mark.parametrize("options", [dict(divisions=3), dict(size=0.05, front="pair"), dict(size=0.1)])
+def test_api_plan_size_equals_the_mesh_built(options):
+    plan = autoquad.api.plan(NINEGON_RING, "quad17", **options)
+    made = plan.build()
+    assert plan.size == (made.n_cells, made.n_points)

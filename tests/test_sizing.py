@@ -149,5 +149,7 @@ def test_cli_size_and_pair_front(tmp_path, capsys):
     p = data["points"][data["cells"]]
     median = np.median(np.linalg.norm(np.roll(p, -1, axis=1) - p, axis=2))
     assert 0.75 * 0.05 <= median <= 1.25 * 0.05
-    assert main(["mesh", wkt, "-o", str(out), "--size", "0.05", "--divisions", "2"]) == 2
-    assert "divisions or size" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as info:  # a usage error: argparse exits with 2
+        main(["mesh", wkt, "-o", str(out), "--size", "0.05", "--divisions", "2"])
+    assert info.value.code == 2
+    assert "not allowed with argument --size" in capsys.readouterr().err
