@@ -48,6 +48,14 @@ class EdgeTable:
     forward: np.ndarray
     counts: np.ndarray
 
+    def shared_sides(self) -> tuple[np.ndarray, np.ndarray]:
+        """The two sides of every edge used by two cells, as slots 4 * cell + local edge: (S,), (S,)."""
+        slot = np.argsort(self.cell_edges.ravel(), kind="stable")  # (4M,) slots grouped by edge
+        edge = self.cell_edges.ravel()[slot]
+        first = np.flatnonzero(np.r_[True, edge[1:] != edge[:-1]])
+        first = first[self.counts[edge[first]] == 2]
+        return slot[first], slot[first + 1]
+
 
 def edge_table(corners: np.ndarray, n_points: int | None = None) -> EdgeTable:
     """Edge table of quads given by their corner ids ``corners`` (M, 4)."""

@@ -59,13 +59,9 @@ def align(mesh: Mesh) -> Mesh:
     so divisions (m, n) with m != n stay conforming. Raises OptionError where a chord turns back
     on itself (as around the centroid of a triangle split into three quads).
     """
-    table = mesh.edge_table
-    shared = np.flatnonzero(table.counts == 2)
-    cell, local = np.nonzero(np.isin(table.cell_edges, shared))
-    order = np.argsort(table.cell_edges[cell, local], kind="stable")
-    cell, local = cell[order].reshape(-1, 2), local[order].reshape(-1, 2)
-    flip = (local[:, 0] + local[:, 1]) % 2  # s_a xor s_b must equal this
-    a, b = 2 * cell[:, 0], 2 * cell[:, 1]
+    side_a, side_b = mesh.edge_table.shared_sides()
+    flip = (side_a + side_b) % 2  # turns s_a xor s_b must equal this (parity of the local edges)
+    a, b = 2 * (side_a // 4), 2 * (side_b // 4)
     rows = np.concatenate([a, a + 1])
     cols = np.concatenate([b + flip, b + 1 - flip])
     n = 2 * mesh.n_cells

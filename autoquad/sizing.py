@@ -29,13 +29,8 @@ __all__ = ["chords", "chord_counts", "coarse_spacing", "size_function", "size_at
 
 def chords(mesh: Mesh) -> tuple[np.ndarray, int]:
     """Chord id of each quad's edge classes, (C, 2) (column 0: edges 0 and 2), and the chord count."""
-    table = mesh.edge_table
     n_quads = mesh.n_cells
-    owner = np.argsort(table.cell_edges.ravel(), kind="stable")  # (4C,) slots grouped by edge
-    edge_of = table.cell_edges.ravel()[owner]
-    starts = np.flatnonzero(np.r_[True, edge_of[1:] != edge_of[:-1]])
-    shared = starts[table.counts[edge_of[starts]] == 2]
-    a, b = owner[shared], owner[shared + 1]  # slots 4 q + local of the two sides
+    a, b = mesh.edge_table.shared_sides()  # slots 4 q + local of the two sides
     node_a = 2 * (a // 4) + (a % 4) % 2
     node_b = 2 * (b // 4) + (b % 4) % 2
     graph = coo_matrix((np.ones(len(node_a)), (node_a, node_b)), shape=(2 * n_quads, 2 * n_quads))
