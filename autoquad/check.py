@@ -35,15 +35,15 @@ NEXT, PREV = [1, 2, 3, 0], [3, 0, 1, 2]
 
 
 def _edge_vectors(points: np.ndarray, corners: np.ndarray):
-    """(dx, dy), each (M, 4): edge k runs from corner k to corner k+1."""
-    x, y = points[:, 0][corners], points[:, 1][corners]
-    return x[:, NEXT] - x, y[:, NEXT] - y
+    """(dx, dy), each (4, M): edge k runs from corner k to corner k+1 (corner-major: fast rows)."""
+    x, y = points[:, 0][corners.T], points[:, 1][corners.T]
+    return x[NEXT] - x, y[NEXT] - y
 
 
 def corner_cross(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """(M, 4) z-component of L_{k-1} x L_k at each corner k of quads ``corners`` (M, 4)."""
     dx, dy = _edge_vectors(points, corners)
-    return dx[:, PREV] * dy - dy[:, PREV] * dx
+    return (dx[PREV] * dy - dy[PREV] * dx).T
 
 
 def element_areas(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
@@ -51,24 +51,24 @@ def element_areas(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
 
     Differences only, so far-off coordinates (e.g. projected GIS data) lose no digits.
     """
-    x, y = points[:, 0][corners], points[:, 1][corners]
-    return 0.5 * ((x[:, 2] - x[:, 0]) * (y[:, 3] - y[:, 1]) - (y[:, 2] - y[:, 0]) * (x[:, 3] - x[:, 1]))
+    x, y = points[:, 0][corners.T], points[:, 1][corners.T]
+    return 0.5 * ((x[2] - x[0]) * (y[3] - y[1]) - (y[2] - y[0]) * (x[3] - x[1]))
 
 
 def _scale(mesh: Mesh) -> float:
     if not mesh.n_points:
         return 1.0
-    return float(np.ptp(mesh.points, axis=0).max()) or 1.0
+    return float(max(np.ptp(mesh.points[:, 0]), np.ptp(mesh.points[:, 1]))) or 1.0
 
 
 def _check_elements(mesh: Mesh, rtol: float):
     dx, dy = _edge_vectors(mesh.points, mesh.corners)
-    lengths = np.hypot(dx, dy)  # (M, 4), edge k
-    short = np.flatnonzero(lengths.min(axis=1) <= rtol * _scale(mesh))
+    lengths = np.hypot(dx, dy)  # (4, M), edge k
+    short = np.flatnonzero(lengths.min(axis=0) <= rtol * _scale(mesh))
     if len(short):
         raise ElementError(f"degenerate elements (an edge of zero length): {len(short)}, e.g. {_where(mesh, short)}", short)
-    cross = dx[:, PREV] * dy - dy[:, PREV] * dx
-    bad = np.flatnonzero((cross <= rtol * lengths * lengths[:, PREV]).any(axis=1))
+    cross = dx[PREV] * dy - dy[PREV] * dx
+    bad = np.flatnonzero((cross <= rtol * lengths * lengths[PREV]).any(axis=0))
     if len(bad):
         clockwise = element_areas(mesh.points, mesh.corners[bad]) < 0
         what = "clockwise" if clockwise.all() else "non-convex or clockwise"
@@ -82,12 +82,13 @@ def _check_elements(mesh: Mesh, rtol: float):
         return
     ref = (kind.nodes[4:] + 1.0) / 2.0  # (k-4, 2) extra nodes in the unit square
     u, v = ref[:, 0], ref[:, 1]
-    weights = np.stack([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v])  # (4, k-4)
-    tol = rtol * lengths.max(axis=1)
+    weights = np.stack([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v], axis=1)  # (k-4, 4)
+    tol = rtol * lengths.max(axis=0)
     off = np.zeros(mesh.n_cells, dtype=bool)
     for axis in (0, 1):
         coord = mesh.points[:, axis]
-        off |= np.abs(coord[mesh.cells[:, 4:]] - coord[mesh.corners] @ weights).max(axis=1) > tol
+        placed = weights @ coord[mesh.corners.T]  # (k-4, M) on the bilinear map
+        off |= (np.abs(coord[mesh.cells[:, 4:].T] - placed) > tol).any(axis=0)
     curved = np.flatnonzero(off)
     if len(curved):
         _check_sampled_jacobian(mesh, kind, curved)
