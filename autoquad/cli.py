@@ -72,6 +72,9 @@ def _add_mesh(p: argparse.ArgumentParser) -> None:
     _add_output_options(p)
     p.add_argument("--report", type=Path, help="quality report file (.json, .md or .html)")
     p.add_argument("--plot", type=Path, help="picture of the mesh (.png, .svg or .pdf)")
+    p.add_argument("--plot-color-by", metavar="METRIC", help="colour the picture by a metric, e.g. scaled_jacobian")
+    p.add_argument("--plot-explode", type=float, default=0.0, metavar="F",
+                   help="push the coarse quads apart by F (e.g. 0.2), as in the paper's Figs. 4-5")
     _add_thresholds(p)
 
 
@@ -80,7 +83,7 @@ def _run_mesh(args, out) -> int:
     _write(mesh, args.output, args)
     print(f"{args.output}: {mesh.n_cells} {mesh.kind} elements, {mesh.n_points} nodes", file=out)
     if args.plot:
-        autoquad.plot(mesh, args.plot)
+        autoquad.plot(mesh, args.plot, color_by=args.plot_color_by, explode=args.plot_explode)
         print(f"{args.plot}: picture", file=out)
     if args.report or args.fail_below is not None or args.threshold:
         return _report(mesh, args, args.report, None, out)

@@ -151,3 +151,20 @@ def test_higher_order_meshes_draw_straight_corner_edges(tmp_path):
     lines = [c for c in fig.axes[0].collections if isinstance(c, LineCollection)]
     assert len(lines[0].get_segments()) == len(mesh.edges)
     assert_not_blank_png(tmp_path / "q16.png")
+
+
+def test_cli_plot_options_reach_the_picture(tmp_path):
+    from autoquad.cli import main
+
+    wkt = shapely.Polygon(NINE_GON).wkt
+    plain, styled = tmp_path / "plain.png", tmp_path / "styled.png"
+    assert main(["mesh", wkt, "-o", str(tmp_path / "m.npz"), "--divisions", "2", "--plot", str(plain)]) == 0
+    args = ["--plot-color-by", "scaled_jacobian", "--plot-explode", "0.25"]
+    assert main(["mesh", wkt, "-o", str(tmp_path / "m.npz"), "--divisions", "2", "--plot", str(styled), *args]) == 0
+    assert_not_blank_png(styled)
+    a, b = matplotlib.image.imread(plain)[..., :3], matplotlib.image.imread(styled)[..., :3]
+    assert saturation(b) > 2 * saturation(a)  # coloured by metric, not the plain fill
+
+
+def saturation(image):
+    return (image.max(axis=-1) - image.min(axis=-1)).mean()
