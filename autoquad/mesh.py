@@ -59,13 +59,12 @@ class EdgeTable:
 
 def edge_table(corners: np.ndarray, n_points: int | None = None) -> EdgeTable:
     """Edge table of quads given by their corner ids ``corners`` (M, 4)."""
-    corners = np.asarray(corners, dtype=np.int64)
-    m = len(corners)
-    ends = corners[:, LOCAL_EDGES]  # (M, 4, 2)
-    lo = np.minimum(ends[..., 0], ends[..., 1])
-    hi = np.maximum(ends[..., 0], ends[..., 1])
-    base = np.int64(n_points if n_points is not None else (int(corners.max()) + 1 if m else 1))
-    keys = (lo * base + hi).ravel()
+    start = np.asarray(corners, dtype=np.int64).T  # (4, M): corner k of every cell, contiguous
+    m = start.shape[1]
+    end = start[[1, 2, 3, 0]]
+    lo, hi = np.minimum(start, end), np.maximum(start, end)
+    base = np.int64(n_points if n_points is not None else (int(start.max()) + 1 if m else 1))
+    keys = (lo * base + hi).ravel()  # slot k * M + cell
     order = np.argsort(keys, kind="stable")  # timsort: fast on the runs structured meshes have
     ordered = keys[order]
     new_edge = np.empty(len(keys), dtype=bool)
@@ -73,14 +72,12 @@ def edge_table(corners: np.ndarray, n_points: int | None = None) -> EdgeTable:
     np.not_equal(ordered[1:], ordered[:-1], out=new_edge[1:])
     inverse = np.empty(len(keys), dtype=np.int64)
     inverse[order] = np.cumsum(new_edge) - 1
-    uniq = ordered[new_edge]
-    counts = np.bincount(inverse, minlength=len(uniq))
-    edges = np.stack([uniq // base, uniq % base], axis=1)
+    first = order[new_edge]  # one slot of every edge
     return EdgeTable(
-        edges=edges,
-        cell_edges=inverse.reshape(m, 4),
-        forward=ends[..., 0] < ends[..., 1],
-        counts=counts,
+        edges=np.stack([lo.ravel()[first], hi.ravel()[first]], axis=1),
+        cell_edges=np.ascontiguousarray(inverse.reshape(4, m).T),
+        forward=np.ascontiguousarray((start < end).T),
+        counts=np.bincount(inverse, minlength=len(first)),
     )
 
 
