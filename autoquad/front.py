@@ -20,6 +20,8 @@ midpoints and centre and every unmatched triangle into three as above: near-squa
 callable, refines the triangles to it (graded coarse meshes).
 
 Boundary edges carry the input ring and input edge they lie on (Triangle's segment markers).
+Where a hole touches its shell or another hole at a point, both rings' boundary edges share one
+node there (the domain pinches); see :func:`_pslg`.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ import numpy as np
 import shapely
 import triangle
 
-from .errors import OptionError
+from .errors import OptionError, SliverError
 from .geometry import Domain, as_domain
 from .mesh import Mesh, edge_table
 from .pairing import match_triangles
@@ -63,33 +65,88 @@ def _resample(coords: np.ndarray, spacing) -> tuple[np.ndarray, np.ndarray]:
     return start[edge] + t * vec[edge], edge
 
 
+def _split_at_touches(rings: list[np.ndarray]) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Every ring (n, 2) of one part with the other rings' vertices lying inside its edges inserted
+    (where a hole touches the shell or another hole at a point inside an edge).
+
+    Returns per ring the vertices (n', 2) and the input edge each piece starting there lies on (n',).
+    """
+    sizes = np.array([len(r) for r in rings])
+    first = np.repeat(np.cumsum(sizes) - sizes, sizes)
+    xy = np.concatenate(rings)
+    ring_of = np.repeat(np.arange(len(rings)), sizes)
+    local = np.arange(len(xy)) - first
+    after = first + (local + 1) % sizes[ring_of]
+    edges = shapely.linestrings(np.stack([xy, xy[after]], axis=1))
+    vertex, edge = shapely.STRtree(edges).query(shapely.points(xy), predicate="intersects")
+    inside = ~(xy[vertex] == xy[edge]).all(axis=1) & ~(xy[vertex] == xy[after[edge]]).all(axis=1)
+    vertex, edge = vertex[inside], edge[inside]
+    vec = xy[after[edge]] - xy[edge]
+    t = ((xy[vertex] - xy[edge]) * vec).sum(axis=1) / (vec * vec).sum(axis=1)
+    all_xy = np.concatenate([xy, xy[vertex]])
+    all_edge = np.concatenate([np.arange(len(xy)), edge])
+    order = np.lexsort((np.concatenate([np.zeros(len(xy)), t]), all_edge))
+    cut = np.cumsum(np.bincount(ring_of[all_edge], minlength=len(rings)))[:-1]
+    pieces = np.split(order, cut)
+    return [all_xy[k] for k in pieces], [local[all_edge[k]] for k in pieces]
+
+
 def _pslg(domain: Domain, part: int, spacing=None):
-    """Vertices, segments, segment ids (global ring, edge) and hole points of one part."""
+    """Vertices, segments, segment ids (global ring, edge) and hole points of one part.
+
+    Rings touching at a point share one vertex there: coincident vertices are merged and an edge
+    with another ring's vertex inside is split at it (both halves keep the edge's id), so Triangle
+    never sees a repeated vertex or a vertex inside a segment (both can crash it).
+    """
     rings = domain.rings()
-    first_ring = next(r for r, (p, _) in enumerate(rings) if p == part)
+    ids = [r for r, (p, _) in enumerate(rings) if p == part]
+    split_xy, split_src = _split_at_touches([rings[r][1] for r in ids])
     verts, segs, ring_ids, edge_ids = [], [], [], []
     offset = 0
-    for r, (p, coords) in enumerate(rings):
-        if p != part:
-            continue
-        coords, source = _resample(coords, spacing)
+    for r, coords, src in zip(ids, split_xy, split_src):
+        coords, piece = _resample(coords, spacing)
         n = len(coords)
         verts.append(coords)
         local = np.arange(n)
         segs.append(offset + np.stack([local, (local + 1) % n], axis=1))
         ring_ids.append(np.full(n, r))
-        edge_ids.append(source)
+        edge_ids.append(src[piece])
         offset += n
+    verts, merged = np.unique(np.concatenate(verts), axis=0, return_inverse=True)
     poly = domain.polygon.geoms[part]
     holes = np.array([np.asarray(h.representative_point().coords[0]) for h in map(type(poly), poly.interiors)])
     return (
-        np.concatenate(verts),
-        np.concatenate(segs),
+        verts,
+        merged.reshape(-1)[np.concatenate(segs)],
         np.concatenate(ring_ids),
         np.concatenate(edge_ids),
         holes.reshape(-1, 2),
-        first_ring,
     )
+
+
+def _check_pslg(verts: np.ndarray, segs: np.ndarray, part: int) -> None:
+    """SliverError unless Triangle's input is safe: vertices (V, 2) distinct, segments (S, 2)
+    distinct and of positive length, no vertex inside a segment."""
+    problem, point = "", None
+    distinct, count = np.unique(verts, axis=0, return_counts=True)
+    keys, seg_count = np.unique(np.sort(segs, axis=1), axis=0, return_counts=True)
+    if (count > 1).any():
+        problem, point = "a repeated vertex", distinct[np.argmax(count > 1)]
+    elif (keys[:, 0] == keys[:, 1]).any() or (seg_count > 1).any():
+        problem, point = "a zero-length or repeated segment", verts[keys[np.argmax((keys[:, 0] == keys[:, 1]) | (seg_count > 1)), 0]]
+    else:
+        lines = shapely.linestrings(verts[segs])
+        vertex, seg = shapely.STRtree(lines).query(shapely.points(verts), predicate="intersects")
+        inside = (vertex != segs[seg, 0]) & (vertex != segs[seg, 1])
+        if inside.any():
+            problem, point = "a vertex inside a segment", verts[vertex[np.argmax(inside)]]
+    if problem:
+        raise SliverError(
+            f"part {part}: expected a triangulator input of distinct vertices and segments with no "
+            f"vertex inside a segment, got {problem} at ({point[0]:.12g}, {point[1]:.12g}); "
+            f"validate the domain (as_domain with check=True)",
+            (float(point[0]), float(point[1])),
+        )
 
 
 def _commensurate_pitch(local: np.ndarray, longest: float, spacing: float) -> float:
@@ -171,9 +228,10 @@ def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None, 
         inner, step = np.empty((0, 2)), spacing
         if seeds and spacing is not None and not callable(spacing):
             inner, step = lattice_seeds(domain, part, float(spacing))
-        verts, segs, ring_ids, edge_ids, holes, _ = _pslg(domain, part, step)
+        verts, segs, ring_ids, edge_ids, holes = _pslg(domain, part, step)
         steiner_cap = 50 * len(verts) + 20000 + len(inner)
         verts = np.concatenate([verts, inner])
+        _check_pslg(verts, segs, part)
         opts = f"pq{min_angle:g}S{steiner_cap}Q"
         if max_area is not None:
             opts += f"a{max_area:.17g}"

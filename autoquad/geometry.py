@@ -27,12 +27,18 @@ several features is an InputError pointing to the batch API.
                          a ring less than MIN_EXTENT = 1e-75 across
   SelfIntersectionError  a ring crossing or touching itself; parts that overlap or share a
                          boundary segment (parts meeting at isolated points are fine)
-  HoleError              a hole outside its shell, crossing or touching it, or overlapping,
-                         containing or touching another hole of its part
+  HoleError              a hole outside its shell or crossing it, overlapping or containing
+                         another hole of its part, touching the shell or another hole along a
+                         line, or holes that touch the shell or each other so that they cut the
+                         interior apart (GEOS: "Interior is disconnected"). A hole may touch its
+                         shell or another hole at isolated points when the polygon stays
+                         GEOS-valid: the domain pinches there (one mesh node, see front.py)
   SliverError            a vertex closer than REL_TOL * L to another vertex or to an edge it is
-                         not on (L = longest bounding-box side of its part), or two parts closer
-                         than that without touching: near-duplicate vertices and slivers thinner
-                         than rounding, which the triangulator downstream cannot resolve
+                         not on (L = longest bounding-box side of its part) without touching it,
+                         or two parts closer than that without touching: near-duplicate vertices
+                         and slivers thinner than rounding, which the triangulator downstream
+                         cannot resolve. Exact touches (GEOS's exact predicates say the vertex is
+                         on the other vertex or edge) are not slivers
   GeometryTypeError      not a Polygon / MultiPolygon;  EmptyGeometryError  nothing left
   ParseError             malformed WKT / JSON / coordinates (with line and column, or JSON path)
 
@@ -642,14 +648,19 @@ def _check_simple(rings: list[_Ring]) -> None:
     for ring, reason in zip(rings, reasons):
         if reason == "Valid Geometry":
             continue
-        m = re.search(r"\[([^ \]]+) ([^ \]]+)", reason)
-        point = (float(m.group(1)), float(m.group(2))) if m else tuple(ring.xy[0])
+        point = _reason_point(reason, ring.xy[0])
         verb = "touches" if reason.startswith("Ring Self") else "crosses"
         raise SelfIntersectionError(
             f"{ring.label}: expected a simple ring, got one that {verb} itself at {_pt(point)}, "
             f"on {_features_at(ring, np.array(point))}",
             point,
         )
+
+
+def _reason_point(reason: str, default) -> tuple[float, float]:
+    """The (x, y) in a GEOS validity reason such as 'Self-intersection[3 4]', else ``default``."""
+    m = re.search(r"\[([^ \]]+) ([^ \]]+)", reason)
+    return (float(m.group(1)), float(m.group(2))) if m else tuple(default)
 
 
 def _features_at(ring: _Ring, point: np.ndarray) -> str:
@@ -707,7 +718,8 @@ def _point_of(a: BaseGeometry, b: BaseGeometry) -> tuple[float, float] | None:
 
 
 def _check_holes(poly: Polygon, rings: list[_Ring]) -> None:
-    """Every hole strictly inside its shell, and holes pairwise disjoint (not even touching)."""
+    """Every hole inside its shell, holes pairwise without overlap; a hole may touch the shell or
+    another hole at isolated points only, and only where the interior stays connected."""
     shell, holes = rings[0], rings[1:]
     if not holes:
         return
@@ -726,22 +738,36 @@ def _check_holes(poly: Polygon, rings: list[_Ring]) -> None:
                 f"{ring.label}: expected a hole inside its shell ({shell.label}), got one crossing "
                 f"the shell {where}"
             )
-        if rel[4] != "F":
+        if rel[4] == "1":
             raise HoleError(
-                f"{ring.label}: expected a hole strictly inside its shell ({shell.label}), got one "
-                f"touching the shell {_contact(hp, outer)}; move it inside or cut the shell along it"
+                f"{ring.label}: expected a hole inside its shell ({shell.label}) touching it at "
+                f"isolated points at most, got one touching the shell {_contact(hp, outer)}; "
+                f"cut the shell along it"
             )
     i, j = shapely.STRtree(hole_polys).query(hole_polys, predicate="intersects")
-    pairs = sorted((a, b) for a, b in zip(i.tolist(), j.tolist()) if a < b)
-    if pairs:
-        a, b = pairs[0]
+    for a, b in sorted((a, b) for a, b in zip(i.tolist(), j.tolist()) if a < b):
         ha, hb, rel = hole_polys[a], hole_polys[b], shapely.relate(hole_polys[a], hole_polys[b])
         if rel[0] != "F":
             inside = " (one lies inside the other)" if ha.contains(hb) or hb.contains(ha) else ""
             got = f"overlapping{inside}" + (f", boundaries meeting {_contact(ha, hb)}" if _contact(ha, hb) else "")
+        elif rel[4] == "1":
+            got = f"touching {_contact(ha, hb)}; merge them into one hole"
         else:
-            got = f"touching {_contact(ha, hb)}"
-        raise HoleError(f"{holes[a].label} and {holes[b].label}: expected disjoint holes, got them {got}")
+            continue
+        raise HoleError(
+            f"{holes[a].label} and {holes[b].label}: expected holes without overlap, meeting at "
+            f"isolated points at most, got them {got}"
+        )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        reason = shapely.is_valid_reason(poly)
+    if reason != "Valid Geometry":
+        point = _reason_point(reason, shell.xy[0])
+        raise HoleError(
+            f"part {shell.part}: expected holes touching the shell or each other at points that "
+            f"leave the interior connected, got holes cutting it apart near {_pt(point)} "
+            f"(GEOS: {reason.split('[')[0]})"
+        )
 
 
 def _check_parts(polys: list[Polygon]) -> None:
@@ -766,31 +792,13 @@ def _check_parts(polys: list[Polygon]) -> None:
 
 
 def _check_clearance(polys: list[Polygon], by_part: list[list[_Ring]]) -> None:
-    """No vertex within REL_TOL * L of another vertex or of an edge it is not on, per part;
-    no two parts closer than that unless they touch."""
+    """No vertex within REL_TOL * L of another vertex or of an edge it is not on, per part, unless
+    it touches it exactly; no two parts closer than that unless they touch."""
     arr = np.array(polys)
     sizes = np.array([_extent(shapely.get_coordinates(p)) for p in polys])
     clearance = shapely.minimum_clearance(arr)
-    bad = np.flatnonzero(clearance < REL_TOL * sizes)
-    if bad.size:
-        p = int(bad[0])
-        mine = by_part[p]
-        ends = shapely.get_coordinates(shapely.minimum_clearance_line(arr[p]))
-        ring, k, _ = min((_nearest_vertex(mine, end) for end in ends), key=lambda found: found[2])
-        point = ring.xy[k]
-        near = _nearest_vertex(mine, point, exclude=(ring, k))
-        if near[2] < REL_TOL * sizes[p]:
-            other = f"{near[2]:.3g} from vertex {int(near[0].vertex_src[near[1]])} of {near[0].label}"
-        else:
-            edge_point = ends[1] if np.array_equal(ends[0], point) else ends[0]
-            other = f"{clearance[p]:.3g} from {_nearest_edge(mine, edge_point)}"
-        raise SliverError(
-            f"part {p}: expected vertices at least {REL_TOL:g} x the part's extent "
-            f"({REL_TOL * sizes[p]:.3g}) from other vertices and edges, got vertex "
-            f"{int(ring.vertex_src[k])} of {ring.label} at {_pt(point)} only {other} "
-            f"(a sliver or near-duplicate vertex the triangulator cannot resolve)",
-            tuple(point),
-        )
+    for p in np.flatnonzero(clearance < REL_TOL * sizes).tolist():
+        _check_near_misses(p, by_part[p], REL_TOL * sizes[p])
     if len(polys) > 1:
         tol = REL_TOL * float(sizes.max())
         i, j = shapely.STRtree(arr).query(arr, predicate="dwithin", distance=tol)
@@ -805,26 +813,42 @@ def _check_clearance(polys: list[Polygon], by_part: list[list[_Ring]]) -> None:
             )
 
 
-def _nearest_vertex(rings: list[_Ring], point: np.ndarray, exclude=None) -> tuple[_Ring, int, float]:
-    """(ring, vertex index in ring.xy, distance) of the vertex nearest to ``point``, other than
-    ``exclude`` = (ring, index)."""
-    found = []
-    for r in rings:
-        dist = np.hypot(*(r.xy - point).T)
-        if exclude is not None and exclude[0] is r:
-            dist[exclude[1]] = np.inf
-        k = int(np.argmin(dist))
-        found.append((r, k, float(dist[k])))
-    return min(found, key=lambda f: f[2])
-
-
-def _nearest_edge(rings: list[_Ring], point: np.ndarray) -> str:
-    best = None
-    for r in rings:
-        a, d = r.xy, np.roll(r.xy, -1, axis=0) - r.xy
-        t = np.clip(((point - a) * d).sum(1) / (d * d).sum(1), 0, 1)
-        dist = np.hypot(*(a + t[:, None] * d - point).T)
-        k = int(np.argmin(dist))
-        if best is None or dist[k] < best[0]:
-            best = (dist[k], r, k)
-    return f"{best[1].edge(best[2])} of {best[1].label}"
+def _check_near_misses(p: int, rings: list[_Ring], tol: float) -> None:
+    """SliverError for the closest vertex within ``tol`` of an edge (V vertices, E edges of part
+    ``p``) that is not its own and that it does not touch exactly (GEOS's exact point-on-segment
+    test); an edge shorter than ``tol`` counts as its end vertex near its start vertex."""
+    xy = np.concatenate([r.xy for r in rings])
+    ring_of = np.repeat(np.arange(len(rings)), [len(r.xy) for r in rings])
+    local = np.concatenate([np.arange(len(r.xy)) for r in rings])
+    after = np.concatenate([np.roll(np.arange(len(r.xy)), -1) for r in rings]) + np.repeat(
+        np.cumsum([0] + [len(r.xy) for r in rings[:-1]]), [len(r.xy) for r in rings]
+    )
+    points = shapely.points(xy)
+    edges = shapely.linestrings(np.stack([xy, xy[after]], axis=1))
+    vertex, edge = shapely.STRtree(edges).query(points, predicate="dwithin", distance=tol)
+    own = (vertex == edge) | (vertex == after[edge])
+    vertex, edge = vertex[~own], edge[~own]
+    miss = ~shapely.intersects(points[vertex], edges[edge])
+    vertex, edge = vertex[miss], edge[miss]
+    dist = shapely.distance(points[vertex], edges[edge])
+    short = np.flatnonzero(np.hypot(*(xy[after] - xy).T) < tol)
+    vertex, edge = np.r_[vertex, after[short]], np.r_[edge, short]
+    dist = np.r_[dist, np.hypot(*(xy[after[short]] - xy[short]).T)]
+    if not len(dist):
+        return
+    k = int(np.argmin(dist))
+    v, e = int(vertex[k]), int(edge[k])
+    ring, at = rings[ring_of[v]], xy[v]
+    ends = [e] if v == after[e] else [e, int(after[e])]
+    end = min(ends, key=lambda u: float(np.hypot(*(xy[u] - at))))
+    if np.hypot(*(xy[end] - at)) < tol:
+        other = f"vertex {int(rings[ring_of[end]].vertex_src[local[end]])} of {rings[ring_of[end]].label}"
+    else:
+        other = f"{rings[ring_of[e]].edge(local[e])} of {rings[ring_of[e]].label}"
+    raise SliverError(
+        f"part {p}: expected vertices at least {REL_TOL:g} x the part's extent ({tol:.3g}) from "
+        f"other vertices and edges unless they touch them, got vertex {int(ring.vertex_src[local[v]])} "
+        f"of {ring.label} at {_pt(at)} only {dist[k]:.3g} from {other} "
+        f"(a sliver or near-duplicate vertex the triangulator cannot resolve)",
+        tuple(at),
+    )

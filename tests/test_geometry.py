@@ -14,12 +14,12 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 import shapely
-import triangle
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import GeometryCollection, LinearRing, LineString, MultiPolygon, Point, Polygon
 
 from autoquad import errors
+from autoquad.front import triangulate
 from autoquad.geometry import REL_TOL, Domain, as_domain, read_geometry, validate
 
 DATA = pathlib.Path(__file__).resolve().parent.parent / "data"
@@ -383,13 +383,12 @@ def test_non_numbers_are_parse_errors():
         ([(5, 1), (5, 2), (6, 2)], "got one lying outside it$"),
         ([(4, 1), (5, 1), (5, 2)], r"got one lying outside it, touching it at \(4, 1\)"),
         ([(3, 1), (5, 1), (5, 2)], r"got one crossing the shell at \(4, 1\) and 1 more points"),
-        ([(1, 1), (4, 1), (2, 2)], r"touching the shell at \(4, 1\); move it inside"),
-        ([(1, 0), (2, 0), (2, 1)], r"touching the shell along a boundary line from"),
+        ([(1, 0), (2, 0), (2, 1)], r"touching it at isolated points at most, got one touching the shell along a boundary line from"),
         ([(-1, -1), (5, -1), (5, 5), (-1, 5)], "crossing the shell everywhere: the hole encloses the shell"),
     ],
 )
 def test_hole_against_its_shell(hole, expected):
-    start = r"ring 1 'hole-0' \(hole of part 0\): expected a hole (strictly )?inside its shell \(ring 0 'outer' \(shell of part 0\)\), "
+    start = r"ring 1 'hole-0' \(hole of part 0\): expected a hole inside its shell \(ring 0 'outer' \(shell of part 0\)\)"
     with pytest.raises(errors.HoleError, match=start + ".*" + expected):
         as_domain([SHELL, hole])
 
@@ -397,14 +396,14 @@ def test_hole_against_its_shell(hole, expected):
 @pytest.mark.parametrize(
     "holes, expected",
     [
-        ([[(1, 1), (2, 1), (2, 2)], [(2, 2), (3, 2), (3, 2.5)]], r"touching at \(2, 2\)"),
+        ([[(1, 1), (2, 1), (2, 2)], [(2, 1), (3, 1), (2, 2)]], r"touching along a boundary line from .*; merge them"),
         ([HOLE_2x1, [(1.5, 1.2), (2, 1.2), (2, 1.5)]], r"overlapping \(one lies inside the other\)"),
         ([HOLE_2x1, [(2, 1.5), (3.5, 1.5), (3.5, 2.5)]], "overlapping, boundaries meeting at"),
         ([HOLE, HOLE], r"overlapping \(one lies inside the other\)"),
     ],
 )
 def test_holes_against_each_other(holes, expected):
-    start = r"ring 1 'hole-0' \(hole of part 0\) and ring 2 'hole-1' \(hole of part 0\): expected disjoint holes, got them "
+    start = r"ring 1 'hole-0' \(hole of part 0\) and ring 2 'hole-1' \(hole of part 0\): expected holes without overlap, meeting at isolated points at most, got them "
     with pytest.raises(errors.HoleError, match=start + expected):
         as_domain([SHELL, *holes])
 
@@ -645,47 +644,35 @@ def test_data_domains(name, area, n_vertices):
 FIXTURES = sorted((DATA / "earcut").glob("*.json")) + sorted((DATA / "polylabel").glob("*.json"))
 
 
-def _shapely_verdict(rings: list) -> tuple[bool, bool]:
-    """(GEOS-valid, some rings touch) for a ring list, from shapely alone."""
+def _shapely_verdict(rings: list) -> bool:
+    """GEOS-valid, from shapely alone."""
     try:
-        poly = Polygon(rings[0], rings[1:])
+        return Polygon(rings[0], rings[1:]).is_valid
     except ValueError:  # a ring shapely cannot even build (1-point "holes")
-        return False, False
-    lines = [LinearRing(r) for r in rings]
-    touch = any(a.intersects(b) for i, a in enumerate(lines) for b in lines[i + 1:])
-    return poly.is_valid, touch
+        return False
 
 
 def _triangulated_area(domain: Domain) -> float:
-    """Area of a constrained triangulation of the domain by ``triangle`` (the C library downstream)."""
-    total = 0.0
-    for poly in domain.polygon.geoms:
-        rings = [np.asarray(r.coords)[:-1] for r in [poly.exterior, *poly.interiors]]
-        starts = np.cumsum([0] + [len(r) for r in rings])
-        loops = [np.c_[np.arange(a, b), np.r_[np.arange(a + 1, b), a]] for a, b in zip(starts, starts[1:])]
-        segments = np.concatenate(loops)
-        data = {"vertices": np.concatenate(rings), "segments": segments}
-        if len(rings) > 1:
-            data["holes"] = np.array([Polygon(r).representative_point().coords[0] for r in rings[1:]])
-        tri = triangle.triangulate(data, "p")
-        a, b, c = (tri["vertices"][tri["triangles"][:, k]] for k in range(3))
-        u, v = b - a, c - a
-        total += 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]).sum()
-    return total
+    """Area of a constrained triangulation of the domain by ``triangle`` (the C library downstream),
+    fed the front's cleaned PSLG (touching rings share a vertex)."""
+    points, tris, *_ = triangulate(domain, min_angle=20.0)
+    a, b, c = (points[tris[:, k]] for k in range(3))
+    u, v = b - a, c - a
+    return 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]).sum()
 
 
 @pytest.mark.parametrize("path", FIXTURES, ids=lambda p: f"{p.parent.name}/{p.stem}")
 def test_real_fixture_is_meshable_domain_or_clear_refusal(path):
     rings = json.loads(path.read_text())
-    valid, touching = _shapely_verdict(rings)
+    valid = _shapely_verdict(rings)
     try:
         domain = as_domain(path)
     except errors.AutoquadError as exc:
         assert isinstance(exc, errors.InputError)
         assert "ring" in str(exc) or "part" in str(exc)
-        assert not valid or (touching and isinstance(exc, errors.HoleError)), "refused a valid polygon"
+        assert not valid, "refused a valid polygon"
         return
-    assert valid and not touching
+    assert valid
     assert_normalised(domain)
     assert domain.polygon.area == pytest.approx(Polygon(rings[0], rings[1:]).area, rel=1e-12)
     assert _triangulated_area(domain) == pytest.approx(domain.polygon.area, rel=1e-9)
@@ -715,15 +702,6 @@ REASONS = {
 }
 
 
-def _rings_touch(geom) -> bool:
-    """Whether in some part a hole's boundary meets the shell's or another hole's (GEOS allows it)."""
-    for poly in _without_empty_parts(geom).geoms:
-        lines = [poly.exterior, *poly.interiors]
-        if any(a.intersects(b) for i, a in enumerate(lines) for b in lines[i + 1:]):
-            return True
-    return False
-
-
 @pytest.mark.parametrize("wkt, geos_valid, desc", list(_geos_cases()))
 def test_geos_validity_cases(wkt, geos_valid, desc):
     with warnings.catch_warnings():
@@ -739,12 +717,9 @@ def test_geos_validity_cases(wkt, geos_valid, desc):
         allowed = [cls for reason, classes in REASONS.items() if reason in desc for cls in classes]
         assert isinstance(info.value, tuple(allowed or [errors.InputError])), desc
         return
-    # GEOS-valid: we accept, except for our two documented stricter rules
+    # GEOS-valid: we accept, except for our documented stricter rule (nothing to mesh)
     if reference.is_empty:
         with pytest.raises(errors.EmptyGeometryError):
-            as_domain(wkt)
-    elif _rings_touch(reference):
-        with pytest.raises(errors.HoleError, match="touching"):
             as_domain(wkt)
     else:
         domain = as_domain(wkt)
