@@ -12,7 +12,8 @@ that do not know autoquad. Messages say what was expected, what was found and wh
     |   +-- TooFewVerticesError    fewer than 3 distinct vertices in a ring
     |   +-- ZeroAreaError          a ring or polygon with zero area
     |   +-- SelfIntersectionError  ring crosses or touches itself (with the point)
-    |   +-- HoleError              a hole outside, crossing or touching its shell / another hole
+    |   +-- HoleError              a hole outside or crossing its shell, overlapping another, or
+    |   |                          touching either along a line or so the interior falls apart
     |   +-- SliverError            vertices or edges closer than rounding can resolve (with the point)
     |   +-- OptionError            an option out of range (kind, divisions, size, ...)
     +-- MeshError                  a mesh that fails a check
@@ -86,7 +87,9 @@ class SelfIntersectionError(InputError):
 
 
 class HoleError(InputError):
-    """A hole lies outside its shell, crosses it, or touches it or another hole."""
+    """A hole lies outside its shell, crosses it, overlaps another hole, or touches its shell or
+    another hole along a line or so that the interior is disconnected (point touches GEOS allows
+    are accepted)."""
 
 
 class SliverError(InputError):
