@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from .elements import element
+from .elements import element, sampled_det_j
 from .errors import AreaError, ConformityError, ElementError
 from .mesh import LOCAL_EDGES, Mesh
 
@@ -95,13 +95,8 @@ def _check_elements(mesh: Mesh, rtol: float):
 
 
 def _check_sampled_jacobian(mesh: Mesh, kind, ids: np.ndarray):
-    g = np.array([-np.sqrt(3 / 5), 0.0, np.sqrt(3 / 5)])
-    gauss = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
-    samples = np.concatenate([kind.nodes, gauss])
-    grad = kind.shape_grad(samples)  # (S, k, 2)
-    jac = np.einsum("skr,mkd->msdr", grad, mesh.points[mesh.cells[ids]])
-    det = jac[..., 0, 0] * jac[..., 1, 1] - jac[..., 0, 1] * jac[..., 1, 0]
-    bad = ids[(det <= 0).any(axis=1)]
+    low, _ = sampled_det_j(mesh.points, mesh.cells[ids], kind.name)
+    bad = ids[low <= 0]
     if len(bad):
         raise ElementError(
             f"expected det J > 0 at nodes and Gauss points of every element, got {len(bad)} "

@@ -25,7 +25,7 @@ import numpy as np
 
 from .errors import OptionError
 
-__all__ = ["ElementKind", "KINDS", "element", "kind_of_width"]
+__all__ = ["ElementKind", "KINDS", "element", "kind_of_width", "sampled_det_j"]
 
 
 def _boundary_lattice(p: int) -> list[tuple[int, int]]:
@@ -169,3 +169,33 @@ def kind_of_width(width: int) -> str:
         "cannot infer the element kind: expected cells with one of "
         f"{sorted(k.n_nodes for k in KINDS.values())} nodes per row, got {width}"
     )
+
+
+def _gauss_points(order: int) -> np.ndarray:
+    """(S, 2) tensor Gauss-Legendre points with ``order + 1`` points per direction."""
+    g, _ = np.polynomial.legendre.leggauss(order + 1)
+    gx, gy = np.meshgrid(g, g, indexing="ij")
+    return np.stack([gx.ravel(), gy.ravel()], axis=1)
+
+
+def sampled_det_j(points: np.ndarray, cells: np.ndarray, kind: str, chunk: int = 1 << 16):
+    """det J of each element's own shape functions at its nodes and Gauss points.
+
+    points (N, 2), cells (M, k) in Gmsh order of ``kind``. Returns (min (M,), max (M,)) of the
+    signed det J (d(x, y) / d(xi, eta) on the reference square [-1, 1]^2) over the samples: the
+    kind's nodes plus the (p+1) x (p+1) Gauss-Legendre points. Work is chunked over elements to
+    bound memory.
+    """
+    kind_ = element(kind)
+    xi = np.concatenate([kind_.nodes, _gauss_points(kind_.order)])
+    grad = kind_.shape_grad(xi)  # (S, k, 2)
+    g_xi, g_eta = grad[..., 0].T, grad[..., 1].T  # (k, S)
+    m = len(cells)
+    low, high = np.empty(m), np.empty(m)
+    for start in range(0, m, chunk):  # a bounded number of blocks, each vectorised
+        nodes = points[cells[start : start + chunk]]  # (C, k, 2)
+        x, y = nodes[..., 0], nodes[..., 1]
+        det = (x @ g_xi) * (y @ g_eta) - (x @ g_eta) * (y @ g_xi)  # (C, S)
+        low[start : start + chunk] = det.min(axis=1)
+        high[start : start + chunk] = det.max(axis=1)
+    return low, high

@@ -35,10 +35,10 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .elements import element
+from .elements import sampled_det_j
 from .errors import OptionError
 
-__all__ = ["Quality", "MetricInfo", "METRICS", "outside_range", "quality", "corner_quality", "sampled_det_j", "BIG"]
+__all__ = ["Quality", "MetricInfo", "METRICS", "outside_range", "quality", "corner_quality", "BIG"]
 
 BIG = 1e30
 """Verdict's VERDICT_DBL_MAX: the value it gives for "infinite"."""
@@ -288,36 +288,6 @@ def corner_quality(corners: np.ndarray) -> dict[str, np.ndarray]:
     out["equiangle_skew"] = np.maximum((out["max_angle"] - 90.0) / 90.0, (90.0 - out["min_angle"]) / 90.0)
     out["valid"] = (normals > 0).all(axis=1)
     return out
-
-
-def _gauss_points(order: int) -> np.ndarray:
-    """(S, 2) tensor Gauss-Legendre points with ``order + 1`` points per direction."""
-    g, _ = np.polynomial.legendre.leggauss(order + 1)
-    gx, gy = np.meshgrid(g, g, indexing="ij")
-    return np.stack([gx.ravel(), gy.ravel()], axis=1)
-
-
-def sampled_det_j(points: np.ndarray, cells: np.ndarray, kind: str, chunk: int = 1 << 16):
-    """det J of each element's own shape functions at its nodes and Gauss points.
-
-    points (N, 2), cells (M, k) in Gmsh order of ``kind``. Returns (min (M,), max (M,)) of the
-    signed det J (d(x, y) / d(xi, eta) on the reference square [-1, 1]^2) over the samples: the
-    kind's nodes plus the (p+1) x (p+1) Gauss-Legendre points. Work is chunked over elements to
-    bound memory.
-    """
-    kind_ = element(kind)
-    xi = np.concatenate([kind_.nodes, _gauss_points(kind_.order)])
-    grad = kind_.shape_grad(xi)  # (S, k, 2)
-    g_xi, g_eta = grad[..., 0].T, grad[..., 1].T  # (k, S)
-    m = len(cells)
-    low, high = np.empty(m), np.empty(m)
-    for start in range(0, m, chunk):  # a bounded number of blocks, each vectorised
-        nodes = points[cells[start : start + chunk]]  # (C, k, 2)
-        x, y = nodes[..., 0], nodes[..., 1]
-        det = (x @ g_xi) * (y @ g_eta) - (x @ g_eta) * (y @ g_xi)  # (C, S)
-        low[start : start + chunk] = det.min(axis=1)
-        high[start : start + chunk] = det.max(axis=1)
-    return low, high
 
 
 def quality(mesh) -> Quality:

@@ -8,7 +8,8 @@ import autoquad
 from autoquad.elements import element
 from autoquad.errors import OptionError
 from autoquad.mesh import Mesh
-from autoquad.quality import BIG, METRICS, corner_quality, quality, sampled_det_j
+from autoquad.elements import sampled_det_j
+from autoquad.quality import BIG, METRICS, corner_quality, quality
 
 T = np.tan(np.radians(0.5))
 # quality.md, "Known values (VTK 9.7 vtkMeshQuality)", given to 6 significant digits
