@@ -55,16 +55,22 @@ def element_areas(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     return 0.5 * ((x[2] - x[0]) * (y[3] - y[1]) - (y[2] - y[0]) * (x[3] - x[1]))
 
 
-def _scale(mesh: Mesh) -> float:
+POSITION_RTOL = 1e-12  # points this close (relative to the coordinates' size) are one point
+
+
+def _position_tolerance(mesh: Mesh) -> float:
+    """Distance below which two positions count as one: 1e-12 of the extent or of the largest
+    coordinate, whichever is larger (far-off coordinates carry larger rounding)."""
     if not mesh.n_points:
-        return 1.0
-    return float(max(np.ptp(mesh.points[:, 0]), np.ptp(mesh.points[:, 1]))) or 1.0
+        return POSITION_RTOL
+    extent = max(np.ptp(mesh.points[:, 0]), np.ptp(mesh.points[:, 1]))
+    return POSITION_RTOL * float(max(extent, np.abs(mesh.points).max())) or POSITION_RTOL
 
 
-def _check_elements(mesh: Mesh, rtol: float):
+def _check_elements(mesh: Mesh, tol: float, rtol: float):
     dx, dy = _edge_vectors(mesh.points, mesh.corners)
     lengths = np.hypot(dx, dy)  # (4, M), edge k
-    short = np.flatnonzero(lengths.min(axis=0) <= rtol * _scale(mesh))
+    short = np.flatnonzero(lengths.min(axis=0) <= tol)
     if len(short):
         raise ElementError(f"degenerate elements (an edge of zero length): {len(short)}, e.g. {_where(mesh, short)}", short)
     cross = dx[PREV] * dy - dy[PREV] * dx
@@ -105,7 +111,7 @@ def _check_sampled_jacobian(mesh: Mesh, kind, ids: np.ndarray):
         )
 
 
-def _check_edges(mesh: Mesh, scale: float, rtol: float):
+def _check_edges(mesh: Mesh, tol: float):
     table = mesh.edge_table
     over = np.flatnonzero(table.counts > 2)
     if len(over):
@@ -129,11 +135,11 @@ def _check_edges(mesh: Mesh, scale: float, rtol: float):
             f"edges (node pairs): {[[int(k // n), int(k % n)] for k in stray]}",
             np.unique(cell),
         )
-    _check_hanging(mesh, topo, scale, rtol)
+    _check_hanging(mesh, topo, tol)
     _check_edge_nodes(mesh, table)
 
 
-def _check_hanging(mesh: Mesh, boundary: np.ndarray, scale: float, rtol: float):
+def _check_hanging(mesh: Mesh, boundary: np.ndarray, tol: float):
     """No boundary node may lie inside a boundary edge (at an end is fine: parts may touch there)."""
     if not len(boundary):
         return
@@ -141,10 +147,9 @@ def _check_hanging(mesh: Mesh, boundary: np.ndarray, scale: float, rtol: float):
     nodes = np.unique(boundary)
     pts = shapely.points(mesh.points[nodes])
     tree = shapely.STRtree(lines)
-    pi, li = tree.query(pts, predicate="dwithin", distance=rtol * scale)
+    pi, li = tree.query(pts, predicate="dwithin", distance=tol)
     node = nodes[pi]
     xy, ends = mesh.points[node], mesh.points[boundary[li]]
-    tol = rtol * scale
     inside = (np.linalg.norm(ends[:, 0] - xy, axis=1) > tol) & (np.linalg.norm(ends[:, 1] - xy, axis=1) > tol)
     if inside.any():  # a node of another piece may touch an edge (parts touching at a point)
         piece = _pieces(mesh)
@@ -196,28 +201,37 @@ def _check_edge_nodes(mesh: Mesh, table):
         )
 
 
-def _check_duplicates(mesh: Mesh, scale: float, rtol: float):
-    """No two nodes of one connected piece at the same place (parts touching at a point may)."""
+def _check_duplicates(mesh: Mesh, tol: float):
+    """No two nodes of one connected piece within ``tol`` (parts touching at a point may).
+
+    Sorted by x, nodes whose x lies within ``tol`` of a neighbour's form groups; only those
+    nodes are sorted again by (group, y) and compared, so a mesh whose x are distinct costs one sort.
+    """
     if mesh.n_points < 2:
         return
-    cell = rtol * scale
-    origin = mesh.points.min(axis=0)
-    span = np.int64(np.ceil(scale / cell) + 3)
-    for shift in (0.0, 0.5):
-        q = np.floor((mesh.points - origin) / cell + shift).astype(np.int64)
-        keys = q[:, 0] * span + q[:, 1]
-        order = np.argsort(keys, kind="stable")
-        same = np.flatnonzero(keys[order][1:] == keys[order][:-1])
-        if not len(same):
-            continue
-        a, b = order[same], order[same + 1]
-        piece = _pieces(mesh)
-        clash = piece[a] == piece[b]
-        if clash.any():
-            raise ConformityError(
-                f"expected distinct nodes, got {int(clash.sum())} pairs of nodes sharing a position, "
-                f"e.g. nodes {a[clash][0]} and {b[clash][0]} at {mesh.points[a[clash][0]].tolist()}"
-            )
+    x, y = mesh.points[:, 0], mesh.points[:, 1]
+    order = np.argsort(x, kind="stable")
+    near = np.diff(x[order]) <= tol  # (N-1,) neighbours in x
+    if not near.any():
+        return
+    group = np.concatenate([[0], np.cumsum(~near)])  # chains of near x share a group
+    member = np.zeros(len(order), dtype=bool)
+    member[:-1] |= near
+    member[1:] |= near
+    ids, group = order[member], group[member]
+    again = np.lexsort((y[ids], group))
+    ids, group = ids[again], group[again]
+    same = (group[1:] == group[:-1]) & (np.abs(np.diff(y[ids])) <= tol)
+    if not same.any():
+        return
+    a, b = ids[:-1][same], ids[1:][same]
+    piece = _pieces(mesh)
+    clash = piece[a] == piece[b]
+    if clash.any():
+        raise ConformityError(
+            f"expected distinct nodes, got {int(clash.sum())} pairs of nodes sharing a position, "
+            f"e.g. nodes {a[clash][0]} and {b[clash][0]} at {mesh.points[a[clash][0]].tolist()}"
+        )
 
 
 def _pieces(mesh: Mesh) -> np.ndarray:
@@ -272,17 +286,17 @@ def _off_boundary(mesh: Mesh, domain, probes: np.ndarray, tol: float) -> np.ndar
     return off
 
 
-def _check_domain(mesh: Mesh, domain, scale: float, rtol: float):
+def _check_domain(mesh: Mesh, domain, tol: float, rtol: float):
     areas = element_areas(mesh.points, mesh.corners)
     total, want = float(areas.sum()), float(domain.area)
-    if abs(total - want) > rtol * max(want, scale * scale * rtol):
+    if abs(total - want) > rtol * want + tol * tol:
         raise AreaError(f"expected element areas to add up to the domain's {want:.12g}, got {total:.12g}")
     edges = mesh.boundary_edges
     if not len(edges):
         return
     ends = mesh.points[edges]
     probes = np.stack([ends[:, 0], ends[:, 1], ends.mean(axis=1)])  # (3, B, 2)
-    off = _off_boundary(mesh, domain, probes, rtol * scale).any(axis=0)
+    off = _off_boundary(mesh, domain, probes, tol).any(axis=0)
     if off.any():
         bad = np.flatnonzero(off)[:SHOWN]
         raise ConformityError(
@@ -302,12 +316,15 @@ def check(mesh: Mesh, domain=None, rtol: float = 1e-9) -> None:
     """Raise a MeshError subclass unless ``mesh`` is conforming, valid and covers its domain.
 
     ``domain``: a shapely polygon to check against (default ``mesh.domain``); without one the
-    area and boundary-coverage checks are skipped. ``rtol``: relative to the mesh's extent.
+    area and boundary-coverage checks are skipped. ``rtol``: relative tolerance of the area sum,
+    of the convexity test (against the corner's edge lengths) and of node placement (against the
+    element's size). Positions (zero-length edges, duplicate and hanging nodes, boundary nodes
+    off the domain's boundary) are compared at 1e-12 of the coordinates' size.
     """
-    scale = _scale(mesh)
-    _check_elements(mesh, rtol)
-    _check_edges(mesh, scale, rtol)
-    _check_duplicates(mesh, scale, rtol)
+    tol = _position_tolerance(mesh)
+    _check_elements(mesh, tol, rtol)
+    _check_edges(mesh, tol)
+    _check_duplicates(mesh, tol)
     domain = mesh.domain if domain is None else domain
     if domain is not None:
-        _check_domain(mesh, domain, scale, rtol)
+        _check_domain(mesh, domain, tol, rtol)

@@ -116,3 +116,20 @@ def test_given_boundary_must_match_topology():
 def test_all_mesh_errors_are_value_errors():
     assert issubclass(MeshError, ValueError)
     assert issubclass(MeshError, autoquad.AutoquadError)
+
+
+def test_near_duplicate_node_is_found():
+    # a copy of the centre node moved by far less than the position tolerance (1e-12 of the size)
+    points = np.vstack([GRID, GRID[4] + [3e-14, -2e-14]])
+    cells = GRID_QUADS.copy()
+    cells[3, 0] = 9
+    with pytest.raises(ConformityError, match="sharing a position"):
+        autoquad.check(autoquad.Mesh(points, cells))
+
+
+def test_small_elements_of_a_long_thin_domain_are_not_degenerate():
+    # 1e6 long, elements 1e-3 tall: far above the position tolerance of 1e-6
+    x = np.linspace(0, 1e6, 11)
+    points = np.concatenate([np.column_stack([x, np.zeros(11)]), np.column_stack([x, np.full(11, 1e-3)])])
+    cells = np.column_stack([np.arange(10), np.arange(1, 11), np.arange(12, 22), np.arange(11, 21)])
+    autoquad.check(autoquad.Mesh(points, cells), domain=shapely.box(0, 0, 1e6, 1e-3))
