@@ -126,3 +126,23 @@ def test_vtk_reads_xdmf_cells_and_facet_tags(tmp_path, kind):
         assert sorted(map(tuple, got)) == sorted(map(tuple, m.boundary(name).edges.tolist()))
     rings = vtk_to_numpy(grids["ring_tags"].GetCellData().GetArray("ring_tags"))
     assert np.array_equal(rings, m.boundary_ring + 1)
+
+
+def test_vtu_cell_quality_equals_vtk_mesh_quality(tmp_path):
+    m = lshape("quad9", 2)
+    grid = read(aio.write(m, tmp_path / "m.vtu"))
+    corners = vtk.vtkUnstructuredGrid()
+    corners.SetPoints(grid.GetPoints())
+    for c in range(grid.GetNumberOfCells()):
+        cell = grid.GetCell(c)
+        corners.InsertNextCell(vtk.VTK_QUAD, 4, [cell.GetPointId(i) for i in range(4)])
+    measures = {"min_angle": "MinAngle", "max_angle": "MaxAngle", "aspect_ratio": "AspectRatio", "skew": "Skew", "area": "Area"}
+    for ours_name, measure in measures.items():
+        quality = vtk.vtkMeshQuality()
+        quality.SetInputData(corners)
+        getattr(quality, f"SetQuadQualityMeasureTo{measure}")()
+        quality.Update()
+        theirs = vtk_to_numpy(quality.GetOutput().GetCellData().GetArray("Quality"))
+        ours = vtk_to_numpy(grid.GetCellData().GetArray(ours_name))
+        np.testing.assert_allclose(ours, theirs, rtol=1e-9, atol=1e-12, err_msg=ours_name)
+    assert vtk_to_numpy(grid.GetCellData().GetArray("valid")).all()

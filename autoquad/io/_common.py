@@ -131,18 +131,3 @@ class Tags:
 
     def as_dict(self) -> dict[str, int]:
         return {**{n: i + 1 for i, n in enumerate(self.names)}, self.domain[0]: self.domain[1]}
-
-
-def scaled_jacobian(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
-    """(M,) Verdict scaled Jacobian of quads with corners (M, 4), corner normals against +z.
-
-    min over corners i of (L_{i-1} x L_i) / (|L_{i-1}| |L_i|), L_i = P_{i+1} - P_i; equals VTK's
-    value for counter-clockwise quads and is negative where a corner turns clockwise.
-    """
-    p = points[corners]  # (M, 4, 2)
-    edge = np.roll(p, -1, axis=1) - p  # L_i
-    prev = np.roll(edge, 1, axis=1)  # L_{i-1}
-    cross = prev[..., 0] * edge[..., 1] - prev[..., 1] * edge[..., 0]
-    lengths = np.linalg.norm(edge, axis=2) * np.linalg.norm(prev, axis=2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(lengths > 0, cross / lengths, 0.0).min(axis=1)

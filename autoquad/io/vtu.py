@@ -9,7 +9,9 @@ VTK_LAGRANGE_QUADRILATERAL (70) with the permutation of ``_common.VTK_PERM``:
     11 12 13  6          10 12 13  6
      0  4  5  1           0  4  5  1
 
-Data: cell ``scaled_jacobian`` (Verdict, from the corners) and ``coarse_cell``; point
+Data: cell quality (Verdict metrics of the corners, as VTK's vtkMeshQuality computes them:
+``scaled_jacobian``, ``min_angle``, ``max_angle``, ``aspect_ratio``, ``skew``, ``area``; and
+``valid``, 1 where all corner cross products are > 0 against +z) and ``coarse_cell``; point
 ``boundary_tag`` (id of the most specific tag through the node, 0 inside); field data
 ``boundary_edges``, ``boundary_ring``, ``boundary_segment`` and ``autoquad_tags`` (UTF-8 JSON
 bytes: tag ids, ring and edge names) for round trips.
@@ -25,9 +27,12 @@ import numpy as np
 from ..boundary import edge_chains
 from ..errors import FormatError
 from ..mesh import Mesh
-from ._common import VTK_PERM, Tags, require_kind, scaled_jacobian, write_text
+from ..quality import corner_quality
+from ._common import VTK_PERM, Tags, require_kind, write_text
 
-__all__ = ["write", "read", "VTK_TYPE"]
+__all__ = ["write", "read", "VTK_TYPE", "CELL_METRICS"]
+
+CELL_METRICS = ("scaled_jacobian", "min_angle", "max_angle", "aspect_ratio", "skew", "area")
 
 VTK_TYPE = {"quad4": 9, "quad8": 23, "quad9": 28, "quad16": 70, "quad25": 70}
 _VTK_NAME = {np.dtype(np.float64): "Float64", np.dtype(np.int64): "Int64", np.dtype(np.int32): "Int32",
@@ -60,6 +65,9 @@ def write(mesh, path, domain_name: str = "domain") -> None:
         "edge_names": [None if e is None else list(e) for e in mesh.edge_names],
     }
     points = np.column_stack([mesh.points, np.zeros(mesh.n_points)])
+    metrics = corner_quality(mesh.points[mesh.corners])
+    quality = "".join(_array(name, metrics[name]) for name in CELL_METRICS)
+    quality += _array("valid", metrics["valid"].astype(np.uint8))
     text = (
         '<?xml version="1.0"?>\n'
         '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">\n'
@@ -72,7 +80,7 @@ def write(mesh, path, domain_name: str = "domain") -> None:
         + '<PointData Scalars="boundary_tag">\n'
         + _array("boundary_tag", tags.point_tags(mesh.n_points, chains))
         + '</PointData>\n<CellData Scalars="scaled_jacobian">\n'
-        + _array("scaled_jacobian", scaled_jacobian(mesh.points, mesh.corners))
+        + quality
         + _array("coarse_cell", mesh.coarse_cells)
         + "</CellData>\n<Points>\n"
         + _array("Points", points, 3)
