@@ -284,7 +284,7 @@ def test_results_do_not_depend_on_jobs(tmp_path, parcels_run):
     src = write_collection(tmp_path / "in.geojson", feats)
     one = run_batch([src], tmp_path / "one", jobs=1, kind="quad9", divisions=2)
     two = run_batch([src], tmp_path / "two", jobs=2, kind="quad9", divisions=2)
-    assert 0 < one.counts()["ok"] < len(feats)
+    assert 0 < one.counts()["ok"] < len(feats) and two.counts() == one.counts()
     assert comparable_rows(tmp_path / "one") == comparable_rows(tmp_path / "two")
     assert_same_outputs(tmp_path / "one", tmp_path / "two")
 
@@ -383,7 +383,7 @@ def test_other_formats_read_back_the_same_mesh(tmp_path, fmt):
     src = write_collection(tmp_path / "in.geojson", made_up(2))
     summary = run_batch([src], tmp_path / "out", jobs=0, format=fmt, kind="quad9")
     assert summary.exit_code == 0
-    npz = run_batch([src], tmp_path / "npz", jobs=0, kind="quad9")
+    assert run_batch([src], tmp_path / "npz", jobs=0, kind="quad9").exit_code == 0
     for r in summary.results:
         m, ref = read_back(tmp_path / "out" / r.output), read_back(tmp_path / "npz" / f"{r.id}.npz")
         assert r.output == f"{r.id}.{fmt}" and m.kind == "quad9"

@@ -102,7 +102,7 @@ def _body41(mesh, tags, chains, curve, n_curves) -> str:
 
 
 def _body22(mesh, tags, chains, curve, n_curves) -> str:
-    n, m, k = mesh.n_points, mesh.n_cells, mesh.cells.shape[1]
+    n, m = mesh.n_points, mesh.n_cells
     edge, tag = np.nonzero(tags.member)  # one line element per (edge, physical tag)
     ids = np.arange(1, m + len(edge) + 1)
     cells = np.column_stack(
