@@ -32,7 +32,7 @@ import triangle
 
 from .errors import OptionError, SliverError
 from .geometry import Domain, as_domain
-from .mesh import Mesh, edge_table
+from .mesh import Mesh
 from .pairing import match_triangles
 from .sizing import size_at
 
@@ -65,12 +65,25 @@ def _resample(coords: np.ndarray, spacing) -> tuple[np.ndarray, np.ndarray]:
     return start[edge] + t * vec[edge], edge
 
 
+def _unique_rows(xy: np.ndarray):
+    """np.unique(xy, axis=0, return_inverse=True, return_counts=True) for (n, 2) rows, by one lexsort."""
+    order = np.lexsort((xy[:, 1], xy[:, 0]))
+    ordered = xy[order]
+    new = np.r_[True, (ordered[1:] != ordered[:-1]).any(axis=1)]
+    inverse = np.empty(len(xy), dtype=np.int64)
+    inverse[order] = np.cumsum(new) - 1
+    starts = np.flatnonzero(new)
+    return ordered[new], inverse, np.diff(np.r_[starts, len(xy)])
+
+
 def _split_at_touches(rings: list[np.ndarray]) -> tuple[list[np.ndarray], list[np.ndarray]]:
     """Every ring (n, 2) of one part with the other rings' vertices lying inside its edges inserted
     (where a hole touches the shell or another hole at a point inside an edge).
 
     Returns per ring the vertices (n', 2) and the input edge each piece starting there lies on (n',).
     """
+    if len(rings) == 1:  # a valid ring never touches itself
+        return rings, [np.arange(len(rings[0]))]
     sizes = np.array([len(r) for r in rings])
     first = np.repeat(np.cumsum(sizes) - sizes, sizes)
     xy = np.concatenate(rings)
@@ -112,7 +125,7 @@ def _pslg(domain: Domain, part: int, spacing=None):
         ring_ids.append(np.full(n, r))
         edge_ids.append(src[piece])
         offset += n
-    verts, merged = np.unique(np.concatenate(verts), axis=0, return_inverse=True)
+    verts, merged, _ = _unique_rows(np.concatenate(verts))
     poly = domain.polygon.geoms[part]
     holes = np.array([np.asarray(h.representative_point().coords[0]) for h in map(type(poly), poly.interiors)])
     return (
@@ -124,19 +137,20 @@ def _pslg(domain: Domain, part: int, spacing=None):
     )
 
 
-def _check_pslg(verts: np.ndarray, segs: np.ndarray, part: int) -> None:
+def _check_pslg(verts: np.ndarray, segs: np.ndarray, part: int, boundary: int) -> None:
     """SliverError unless Triangle's input is safe: vertices (V, 2) distinct, segments (S, 2)
-    distinct and of positive length, no vertex inside a segment."""
+    distinct and of positive length, no vertex inside a segment. Vertices from ``boundary`` on
+    are inner seeds, kept clear of the boundary by construction: only their distinctness is tested."""
     problem, point = "", None
-    distinct, count = np.unique(verts, axis=0, return_counts=True)
-    keys, seg_count = np.unique(np.sort(segs, axis=1), axis=0, return_counts=True)
+    distinct, _, count = _unique_rows(verts)
+    keys, _, seg_count = _unique_rows(np.sort(segs, axis=1))
     if (count > 1).any():
         problem, point = "a repeated vertex", distinct[np.argmax(count > 1)]
     elif (keys[:, 0] == keys[:, 1]).any() or (seg_count > 1).any():
         problem, point = "a zero-length or repeated segment", verts[keys[np.argmax((keys[:, 0] == keys[:, 1]) | (seg_count > 1)), 0]]
     else:
         lines = shapely.linestrings(verts[segs])
-        vertex, seg = shapely.STRtree(lines).query(shapely.points(verts), predicate="intersects")
+        vertex, seg = shapely.STRtree(lines).query(shapely.points(verts[:boundary]), predicate="intersects")
         inside = (vertex != segs[seg, 0]) & (vertex != segs[seg, 1])
         if inside.any():
             problem, point = "a vertex inside a segment", verts[vertex[np.argmax(inside)]]
@@ -187,9 +201,11 @@ def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 
     hi = np.ceil(local.max(axis=0) / spacing)
     i, j = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1), indexing="ij")
     xy = origin + spacing * (i.reshape(-1, 1) * axis_u + j.reshape(-1, 1) * axis_v)
-    inside = shapely.contains_xy(poly, xy[:, 0], xy[:, 1])
-    xy = xy[inside]
-    far = shapely.distance(poly.boundary, shapely.points(xy)) > clearance * spacing
+    xy = xy[shapely.contains_xy(poly, xy[:, 0], xy[:, 1])]
+    edges = shapely.linestrings(np.concatenate([np.stack([r[:-1], r[1:]], axis=1) for r in rings]))
+    near = shapely.STRtree(edges).query(shapely.points(xy), predicate="dwithin", distance=clearance * spacing)[0]
+    far = np.ones(len(xy), dtype=bool)
+    far[near] = False
     return xy[far], spacing
 
 
@@ -233,8 +249,9 @@ def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None, 
         # few more points (at most 9.2 per boundary point over the data sets), unless a corner is
         # too sharp for any quality mesh (a 1e-5 rad wedge asks for ~1e6 triangles): cap there
         steiner_cap = (20 * len(verts) + 2000 if seeds else 50 * len(verts) + 20000) + len(inner)
+        n_boundary = len(verts)
         verts = np.concatenate([verts, inner])
-        _check_pslg(verts, segs, part)
+        _check_pslg(verts, segs, part, n_boundary)
         opts = f"pq{min_angle:g}S{steiner_cap}Q"
         if max_area is not None:
             opts += f"a{max_area:.17g}"
@@ -282,7 +299,7 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
     sides = np.concatenate([quads[:, [[0, 1], [1, 2], [2, 3], [3, 0]]].reshape(-1, 2),
                             tris[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2)])
     side_keys = np.minimum(sides[:, 0], sides[:, 1]) * n + np.maximum(sides[:, 0], sides[:, 1])
-    keys, side_id = np.unique(side_keys, return_inverse=True)
+    keys, first, side_id = np.unique(side_keys, return_index=True, return_inverse=True)
     mid = n + side_id
     q_mid, t_mid = mid[: 4 * len(quads)].reshape(-1, 4), mid[4 * len(quads):].reshape(-1, 3)
     q_centre = n + len(keys) + np.arange(len(quads))
@@ -298,21 +315,18 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
         [points, 0.5 * (points[lo] + points[hi]), points[quads].mean(axis=1), points[tris].mean(axis=1)]
     )
 
-    # boundary: sub-quad edges used once; the midpoint end tells which side they halve
-    table = edge_table(cells, len(coords))
-    cell, local = np.nonzero(table.counts[table.cell_edges] == 1)
-    b_edges = cells[cell[:, None], np.array([[0, 1], [1, 2], [2, 3], [3, 0]])[local]]
-    half_of = np.where(b_edges[:, 0] >= n, b_edges[:, 0], b_edges[:, 1]) - n
+    # boundary: each segment's two halves, in the direction its one cell runs it (domain on the left)
     seg_keys = np.minimum(seg_edges[:, 0], seg_edges[:, 1]) * n + np.maximum(seg_edges[:, 0], seg_edges[:, 1])
-    order = np.argsort(seg_keys)
-    where = order[np.searchsorted(seg_keys, keys[half_of], sorter=order)]
+    side = np.searchsorted(keys, seg_keys)
+    a, b = sides[first[side]].T
+    b_edges = np.stack([a, n + side, n + side, b], axis=1).reshape(-1, 2)
     return Mesh(
         coords,
         cells,
         "quad4",
         boundary_edges=b_edges,
-        boundary_ring=seg_ring[where],
-        boundary_segment=seg_edge[where],
+        boundary_ring=np.repeat(seg_ring, 2),
+        boundary_segment=np.repeat(seg_edge, 2),
         ring_names=domain.ring_names,
         edge_names=domain.edge_names,
         domain=domain.polygon,

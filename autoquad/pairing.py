@@ -47,13 +47,18 @@ def candidate_pairs(points: np.ndarray, tris: np.ndarray):
     return pairs, quads, scaled_jacobian(points, quads)
 
 
-def match_triangles(points: np.ndarray, tris: np.ndarray, min_quality: float = 0.35):
+def match_triangles(points: np.ndarray, tris: np.ndarray, min_quality: float = 0.35, labels=None):
     """Greedy maximum-quality matching of CCW triangles into convex quads.
+
+    labels  optional (T,) label per triangle (e.g. its region): only triangles of one label pair
 
     Returns quads (Q, 4) CCW and the unmatched triangles (R, 3); 2 Q + R = T.
     """
     pairs, quads, weight = candidate_pairs(points, tris)
     keep = weight > min_quality
+    if labels is not None:
+        labels = np.asarray(labels)
+        keep &= labels[pairs[:, 0]] == labels[pairs[:, 1]]
     pairs, quads, weight = pairs[keep], quads[keep], weight[keep]
     t = len(tris)
     # rank candidates by weight (ties by position) so that "best" is a unique integer per triangle

@@ -1,18 +1,17 @@
 r"""Coarse-mesh smoothing: move nodes so the coarse quads come close to squares.
 
-Two kinds of vectorised sweep, each over all restless nodes at once:
-
-- length-weighted Laplacian: a node goes to the mean of its edge neighbours weighted by edge length;
-- ideal-square (in the spirit of GETMe, Vartziotis et al.): every quad proposes, for each corner,
-  the corner of its least-squares best-fit square (same centre, rotation and size fitted); a node
-  goes to the mean of its quads' proposals::
+Vectorised ideal-square sweeps (in the spirit of GETMe, Vartziotis et al.), each over all restless
+nodes at once: every quad proposes, for each corner, the corner of its least-squares best-fit
+square (same centre, rotation and size fitted); a node goes to the mean of its quads' proposals::
 
         quad corners z_k (complex)      r = (-1-1j, 1-1j, 1+1j, -1+1j)
         centre c = mean z_k             a = sum conj(r_k) (z_k - c) / 8
         proposal z_k' = c + a r_k       (rotation + scale of the best square)
 
 then a max-min pass: a few rounds in which independent nodes of the worst quads each try 17
-positions and keep the one that maximises the smallest scaled Jacobian around them.
+positions and keep the one that maximises the smallest scaled Jacobian around them. (A
+length-weighted Laplacian sweep first, tried, changed the medians by under 1e-4 and cost a
+tenth of the smoothing.)
 
 Constrained edges (the boundary edges, tagged with the input ring and edge they lie on) decide
 which nodes may move: a node on exactly two constrained edges of one input line slides along that
@@ -42,6 +41,7 @@ SQUARE = np.array([-1 - 1j, 1 - 1j, 1 + 1j, -1 + 1j])
 NEXT, PREV = [1, 2, 3, 0], [3, 0, 1, 2]
 SJ_FLOOR, RATIO_FLOOR = 0.2, 0.1
 TINY = 1e-300
+LIFT_RADII = (0.5, 0.15)  # trial steps of the max-min pass, in mean edge lengths
 SWEEP_CLIP, LIFT_CLIP = 0.25, 0.05  # sliding nodes keep this share of the way from either neighbour
 
 
@@ -79,8 +79,9 @@ def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
     count = np.diff(np.r_[first, len(node)])
     two = first[count == 2]
     slides = (on_line[two] == on_line[two + 1]) & (on_line[two] >= 0)
-    fixed = np.setdiff1d(node[first], node[two[slides]])
-    return node[two[slides]], other[two[slides]], other[two[slides] + 1], fixed
+    fixed = np.ones(len(first), dtype=bool)
+    fixed[np.flatnonzero(count == 2)[slides]] = False
+    return node[two[slides]], other[two[slides]], other[two[slides] + 1], node[first[fixed]]
 
 
 def _incidence(corners: np.ndarray, n: int):
@@ -93,23 +94,17 @@ def _incidence(corners: np.ndarray, n: int):
 
 def _quads_of(nodes: np.ndarray, slots: np.ndarray, start: np.ndarray, m: int) -> np.ndarray:
     """Sorted quads (of ``m``) having a corner in ``nodes``."""
-    begin, count = start[nodes], start[nodes + 1] - start[nodes]
-    offset = np.repeat(begin - np.cumsum(count) + count, count)
     hit = np.zeros(m, dtype=bool)
-    hit[slots[offset + np.arange(int(count.sum()))] // 4] = True
+    hit[_slots_of(nodes, slots, start)[0] // 4] = True
     return np.flatnonzero(hit)
 
 
-def _neighbour_mean(x, y, edges, n):
-    """(n,), (n,) length-weighted mean of the edge neighbours over ``edges`` (E, 2)."""
-    a, b = edges[:, 0], edges[:, 1]
-    w = np.hypot(x[b] - x[a], y[b] - y[a])
-    total = np.bincount(a, w, n) + np.bincount(b, w, n)
-    total = np.where(total > 0, total, 1.0)
-    return (
-        (np.bincount(a, w * x[b], n) + np.bincount(b, w * x[a], n)) / total,
-        (np.bincount(a, w * y[b], n) + np.bincount(b, w * y[a], n)) / total,
-    )
+def _slots_of(nodes: np.ndarray, slots: np.ndarray, start: np.ndarray):
+    """The slots (4 q + corner) of every node in ``nodes``, grouped by node: slots (T,), each
+    group's first position (G,) and size (G,)."""
+    count = start[nodes + 1] - start[nodes]
+    first = np.cumsum(count) - count
+    return slots[np.repeat(start[nodes] - first, count) + np.arange(int(count.sum()))], first, count
 
 
 def _ideal_square(x, y, corners_t, n):
@@ -144,7 +139,7 @@ class _Guard:
         return ~(sj >= self.sj_floor[quads]) | ~(ratio >= self.ratio_floor[quads])
 
 
-def _accept(x, y, nx, ny, corners, quads, guard, slots, start):
+def _accept(x, y, nx, ny, corners, ct, quads, guard, slots, start):
     """Positions (n,), (n,) after putting back the nodes of quads breaking the guard, repeatedly.
 
     ``nx, ny`` are the proposed positions, ``quads`` the quads whose corners may have moved;
@@ -152,7 +147,7 @@ def _accept(x, y, nx, ny, corners, quads, guard, slots, start):
     """
     check = quads
     while len(check):
-        sj, ratio = _quality(nx, ny, corners[check].T)
+        sj, ratio = _quality(nx, ny, ct[:, check])
         guard.sj[check] = sj
         bad = check[guard.breaks(sj, ratio, check)]
         if not len(bad):
@@ -166,7 +161,28 @@ def _accept(x, y, nx, ny, corners, quads, guard, slots, start):
     return nx, ny
 
 
-def _lift_worst(x, y, corners, movable, line_ends, guard, slots, start, rounds: int, below: float):
+def _moved_corner_quality(x, y, quads_t, corner, tx, ty):
+    """Scaled Jacobian and edge ratio (R, K) of quads ``quads_t`` (4, R) with corner ``corner`` (R,)
+    moved to each of the trial positions tx, ty (R, K); only the three corners it touches change."""
+    r = np.arange(len(corner))
+    a, b, o = (quads_t[(corner + k) % 4, r] for k in (3, 1, 2))  # previous, next, opposite
+    ax, ay, bx, by, ox, oy = (v[:, None] for v in (x[a], y[a], x[b], y[b], x[o], y[o]))
+    inx, iny, outx, outy = tx - ax, ty - ay, bx - tx, by - ty  # edges (a -> moved), (moved -> b)
+    box, boy, oax, oay = ox - bx, oy - by, ax - ox, ay - oy  # edges (b -> o), (o -> a): fixed
+    l_in, l_out = inx * inx + iny * iny, outx * outx + outy * outy
+    l_bo, l_oa = box * box + boy * boy, oax * oax + oay * oay
+    sj = np.minimum(
+        np.minimum((inx * outy - iny * outx) / np.sqrt(np.maximum(l_in * l_out, TINY)),
+                   (outx * boy - outy * box) / np.sqrt(np.maximum(l_out * l_bo, TINY))),
+        np.minimum((oax * iny - oay * inx) / np.sqrt(np.maximum(l_oa * l_in, TINY)),
+                   (box * oay - boy * oax) / np.sqrt(np.maximum(l_bo * l_oa, TINY))),
+    )
+    shortest = np.minimum(np.minimum(l_in, l_out), np.minimum(l_bo, l_oa))
+    longest = np.maximum(np.maximum(l_in, l_out), np.maximum(l_bo, l_oa))
+    return sj, np.sqrt(shortest / np.maximum(longest, TINY))
+
+
+def _lift_worst(x, y, corners, ct, movable, line_ends, guard, slots, start, rounds: int, below: float):
     """Max-min optimisation of the nodes of quads scoring under ``below``.
 
     Each round takes an independent set of their movable nodes (each the worst-ranked candidate
@@ -179,54 +195,45 @@ def _lift_worst(x, y, corners, movable, line_ends, guard, slots, start, rounds: 
     """
     n = len(x)
     angle = np.arange(8) * np.pi / 4
-    steps = np.concatenate([[0j], 0.25 * np.exp(1j * angle), 0.06 * np.exp(1j * angle)])  # (K,)
-    k = len(steps)
-    used = np.flatnonzero(start[1:] > start[:-1])  # (U,) nodes used by quads
-    first_slot = start[used]
-    slot_quad = slots // 4
+    ring = np.exp(1j * angle)
     big = np.iinfo(np.int64).max
-    stuck = np.zeros(n, dtype=bool)  # tried, stayed, and nothing around moved since
-    for _ in range(rounds):
-        worst = np.minimum.reduceat(guard.sj[slot_quad], first_slot)  # (U,)
-        cand = used[movable[used] & ~stuck[used] & (worst < below)]
+    pool = movable & (np.bincount(corners[guard.sj < below].ravel(), minlength=n) > 0)
+    for round_ in range(rounds):
+        steps = np.r_[0j, LIFT_RADII[round_ % len(LIFT_RADII)] * ring]  # (K,) this round's trial steps
+        cand = np.flatnonzero(pool)
+        slot, first, count = _slots_of(cand, slots, start)
+        worst = np.minimum.reduceat(guard.sj[slot // 4], first) if len(cand) else np.empty(0)
+        low = worst < below
+        cand, worst = cand[low], worst[low]
         if not len(cand):
             break
-        rank = np.full(n, big, dtype=np.int64)
-        rank[cand[np.lexsort((cand, worst[np.searchsorted(used, cand)]))]] = np.arange(len(cand))
-        best = rank[corners].min(axis=1)  # (M,) best-ranked candidate of every quad
-        around = np.minimum.reduceat(best[slot_quad], first_slot)  # (U,)
-        chosen = used[(around == rank[used]) & (rank[used] != big)]
-        count = start[chosen + 1] - start[chosen]
+        slot, first, count = _slots_of(cand, slots, start)
+        rank = np.empty(len(cand), dtype=np.int64)
+        rank[np.lexsort((cand, worst))] = np.arange(len(cand))
+        best = np.full(len(corners), big, dtype=np.int64)  # best-ranked candidate of every quad
+        np.minimum.at(best, slot // 4, np.repeat(rank, count))
+        chosen = np.minimum.reduceat(best[slot // 4], first) == rank  # independent: no shared quad
+        chosen = cand[chosen]
+        slot, first, count = _slots_of(chosen, slots, start)
         row = np.repeat(np.arange(len(chosen)), count)  # (R,) chosen node of each incident slot
-        slot = slots[np.repeat(start[chosen] - np.cumsum(count) + count, count) + np.arange(len(row))]
         quad, corner = slot // 4, slot % 4
-        # trial positions (C, K) of the chosen nodes
+        # trial positions (C, K) of the chosen nodes, scaled to the mean edge of their quads
         z = x[chosen] + 1j * y[chosen]
-        zq = (x[corners[quad]] + 1j * y[corners[quad]]).T  # (4, R)
-        edge = np.abs(zq[NEXT] - zq).mean(axis=0)
-        local = np.full(len(chosen), np.inf)
-        np.minimum.at(local, row, edge)
+        zq = x[ct[:, quad]] + 1j * y[ct[:, quad]]  # (4, R)
+        local = np.minimum.reduceat(np.abs(zq[NEXT] - zq).mean(axis=0), first)
         trial = z[:, None] + local[:, None] * steps[None, :]
         ends = line_ends[chosen]
         sliding = ends[:, 0] >= 0
-        if sliding.any():  # along the line only, kept between a quarter and three quarters
+        if sliding.any():  # along the line only
             a = x[ends[sliding, 0]] + 1j * y[ends[sliding, 0]]
             d = x[ends[sliding, 1]] + 1j * y[ends[sliding, 1]] - a
             t = ((z[sliding] - a) / d).real[:, None] + steps.real[None, :] * (local[sliding] / np.abs(d))[:, None]
             trial[sliding] = a[:, None] + np.clip(t, LIFT_CLIP, 1 - LIFT_CLIP) * d[:, None]
             trial[sliding, 0] = z[sliding]
-        # score every incident quad at every trial: (R, K) quads with one corner replaced
-        px = np.repeat(x[corners[quad]].T[:, :, None], k, axis=2)  # (4, R, K)
-        py = np.repeat(y[corners[quad]].T[:, :, None], k, axis=2)
-        px[corner, np.arange(len(row))] = trial.real[row]
-        py[corner, np.arange(len(row))] = trial.imag[row]
-        sj, ratio = _quality_of(px.reshape(4, -1), py.reshape(4, -1))
-        ok = ratio >= np.repeat(guard.ratio_floor[quad], k)
-        score = np.where(ok, sj, -np.inf).reshape(len(row), k)
-        lowest = np.full((len(chosen), k), np.inf)
-        np.minimum.at(lowest, row, score)
-        total = np.zeros((len(chosen), k))
-        np.add.at(total, row, np.maximum(score, -1.0))
+        sj, ratio = _moved_corner_quality(x, y, ct[:, quad], corner, trial.real[row], trial.imag[row])
+        score = np.where(ratio >= guard.ratio_floor[quad, None], sj, -np.inf)  # (R, K)
+        lowest = np.minimum.reduceat(score, first, axis=0)  # (C, K)
+        total = np.add.reduceat(np.maximum(score, -1.0), first, axis=0)
         # the highest minimum; among trials within 1e-9 of it (a corner no trial can change often
         # decides the minimum) the highest sum
         tied = lowest >= lowest.max(axis=1, keepdims=True) - 1e-9
@@ -234,20 +241,20 @@ def _lift_worst(x, y, corners, movable, line_ends, guard, slots, start, rounds: 
         pick = trial[np.arange(len(chosen)), choice]
         x, y = x.copy(), y.copy()
         x[chosen], y[chosen] = pick.real, pick.imag
-        stuck[chosen[choice == 0]] = True
         changed = _quads_of(chosen[choice != 0], slots, start, len(corners))
-        stuck[corners[changed]] = False
-        guard.sj[changed] = _quality(x, y, corners[changed].T)[0]
+        pool[chosen[choice == 0]] = False  # tried and stayed: retried only if something around moves
+        pool[corners[changed].ravel()] = True
+        pool &= movable
+        guard.sj[changed] = _quality(x, y, ct[:, changed])[0]
     return x, y
 
 
 def smooth(
     mesh: Mesh,
-    sweeps: int = 8,
-    laplacian_sweeps: int = 2,
+    sweeps: int = 6,
     settled: float = 1e-5,
     lift_rounds: int = 4,
-    lift_below: float = 0.9,
+    lift_below: float = 0.8,
 ) -> Mesh:
     """A copy of the quad4 ``mesh`` with its nodes moved towards square quads (see module doc).
 
@@ -270,23 +277,20 @@ def smooth(
     pinned = np.zeros(n, dtype=bool)
     pinned[fixed] = True
     slots, start = _incidence(corners, n)
-    edges = mesh.edge_table.edges
     # a unit frame: scores stay in range for any coordinates; nodes that do not move keep their bits
     origin = mesh.points.min(axis=0)
     scale = float(np.ptp(mesh.points, axis=0).max()) or 1.0
     x, y = (mesh.points[:, 0] - origin[0]) / scale, (mesh.points[:, 1] - origin[1]) / scale
     x0, y0 = x.copy(), y.copy()
-    guard = _Guard(x, y, corners.T)
-    for sweep in range(laplacian_sweeps + sweeps):
+    ct = np.ascontiguousarray(corners.T)  # (4, M) corner-major
+    guard = _Guard(x, y, ct)
+    for _ in range(sweeps):
         restless = np.bincount(corners[guard.sj < 1.0 - settled].ravel(), minlength=n) > 0
         restless &= ~pinned
         if not restless.any():
             break
         active = np.flatnonzero(restless[corners].any(axis=1))
-        if sweep < laplacian_sweeps:
-            tx, ty = _neighbour_mean(x, y, edges[restless[edges].any(axis=1)], n)
-        else:
-            tx, ty = _ideal_square(x, y, corners[active].T, n)
+        tx, ty = _ideal_square(x, y, ct[:, active] if len(active) < len(corners) else ct, n)
         tx, ty = np.where(restless, tx, x), np.where(restless, ty, y)
         if len(slide):
             ax, ay, dx, dy = x[prv], y[prv], x[nxt] - x[prv], y[nxt] - y[prv]
@@ -294,10 +298,10 @@ def smooth(
             keep = ~restless[slide]
             tx[slide] = np.where(keep, x[slide], ax + t * dx)
             ty[slide] = np.where(keep, y[slide], ay + t * dy)
-        x, y = _accept(x, y, tx, ty, corners, active, guard, slots, start)
+        x, y = _accept(x, y, tx, ty, corners, ct, active, guard, slots, start)
     line_ends = np.full((n, 2), -1, dtype=np.int64)
     line_ends[slide, 0], line_ends[slide, 1] = prv, nxt
-    x, y = _lift_worst(x, y, corners, ~pinned, line_ends, guard, slots, start, lift_rounds, lift_below)
+    x, y = _lift_worst(x, y, corners, ct, ~pinned, line_ends, guard, slots, start, lift_rounds, lift_below)
     moved = (x != x0) | (y != y0)
     points = mesh.points.copy()
     points[moved] = origin + scale * np.column_stack([x[moved], y[moved]])

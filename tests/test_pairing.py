@@ -124,3 +124,21 @@ def test_pair_is_registered_and_meshes_every_kind():
     for kind in ("quad4", "quad9", "quad17"):
         m = autoquad.mesh(DOMAINS["ninegon"], kind, 2, front="pair")
         assert m.kind == kind
+
+
+def test_triangles_of_different_labels_never_pair():
+    points, tris = grid_triangles(4)
+    centre = points[tris].mean(axis=1)
+    labels = (centre[:, 1] > centre[:, 0]).astype(int)  # two regions either side of y = x
+    quads, left = match_triangles(points, tris, labels=labels)
+    assert 2 * len(quads) + len(left) == len(tris)
+    # each quad is two triangles of one label, on one side of y = x
+    corners = points[quads]
+    above = (corners[:, :, 1] >= corners[:, :, 0]).all(axis=1)
+    below = (corners[:, :, 1] <= corners[:, :, 0]).all(axis=1)
+    assert (above | below).all()
+    # the four grid squares cut by y = x do not form; without labels every square does
+    squares = np.isclose(scaled_jacobian(points, quads), 1.0).sum()
+    assert squares == 12
+    unlabelled, _ = match_triangles(points, tris)
+    assert np.isclose(scaled_jacobian(points, unlabelled), 1.0).sum() == 16

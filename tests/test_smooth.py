@@ -64,7 +64,7 @@ def test_a_sliding_node_never_collapses_onto_an_input_vertex():
     mesh = autoquad.Mesh(pts, quads)
     line = np.array([0 if set(e) <= {0, 1, 2} else -1 for e in mesh.boundary_edges.tolist()])
     tagged = mesh.replace(boundary_segment=line)  # nodes 0, 1, 2 on one input edge; the rest fixed
-    after = smooth(tagged, sweeps=0, laplacian_sweeps=0, lift_rounds=20, lift_below=1.0)
+    after = smooth(tagged, sweeps=0, lift_rounds=20, lift_below=1.0)
     assert np.array_equal(after.points[[0, 2, 3, 4, 5]], pts[[0, 2, 3, 4, 5]])
     assert after.points[1, 1] == 0.0 and after.points[1, 0] < 0.2  # slid along its input edge
     assert after.points[1, 0] >= 0.05 * 2.0 - 1e-12
@@ -116,9 +116,11 @@ def test_smoothing_a_distorted_interior_node_recovers_the_square():
     v = lambda x, y: (x * 3 + y).ravel()  # noqa: E731
     quads = np.stack([v(a, b), v(a + 1, b), v(a + 1, b + 1), v(a, b + 1)], axis=1)
     mesh = autoquad.Mesh(pts, quads)
-    assert np.allclose(smooth(mesh, settled=0.0).points[4], (1.0, 1.0), atol=1e-3)  # from 0.3 off
-    relaxed = smooth(mesh)  # stops moving a node once its quads score above 1 - 1e-5
-    assert scaled_jacobian(relaxed.points, relaxed.corners).min() > 1 - 2e-3
+    # each sweep halves the error: 0.3 off -> under 1e-3 in 12 sweeps, under 5e-3 in the default 6
+    assert np.allclose(smooth(mesh, sweeps=12, settled=0.0).points[4], (1.0, 1.0), atol=1e-3)
+    assert np.allclose(smooth(mesh).points[4], (1.0, 1.0), atol=5e-3)
+    relaxed = smooth(mesh, sweeps=30)  # stops moving a node once its quads score above 1 - 1e-5
+    assert scaled_jacobian(relaxed.points, relaxed.corners).min() > 1 - 2e-5
 
 
 def test_smooth_rejects_higher_order_meshes():
