@@ -8,8 +8,15 @@ whose links are the shared edges has the chords as its connected components::
     | q0 | q1 | q2 |      edges (class {1, 3} of each); all its edges get the same count,
     +----+----+----+      so the mesh stays conforming whatever count each chord gets.
 
-Every edge of a chord gets the count its edges ask for on average, round(mean(length / size)),
-size measured at each edge's midpoint, at least one.
+Every edge of a chord gets the count its edges ask for on average, weighted by the area of their
+quads: round(sum(A length / size) / sum(A)), size measured at each edge's midpoint, at least one.
+The area weights make the quads that hold the area (the interior) get elements of the asked size;
+an unweighted mean let the many small quads along a densely digitised outline pull the counts of
+long chords down (Queens at size h for 1e5: 72 % of the area had elements over 1.4 h). Near the
+boundary, where the outline's own vertex spacing forces coarse quads smaller than the size, every
+coarse quad still gets at least one element and the chords running from the interior keep their
+count through those small quads: there elements are smaller than asked and the count exceeds
+area / size^2 (see the README).
 """
 
 from __future__ import annotations
@@ -68,7 +75,11 @@ def size_at(size, xy: np.ndarray) -> np.ndarray:
 
 
 def chord_counts(mesh: Mesh, size) -> tuple[np.ndarray, np.ndarray]:
-    """Per-quad division counts (m (C,), n (C,)) giving edges of about ``size`` (number or callable)."""
+    """Per-quad division counts (m (C,), n (C,)) giving edges of about ``size`` (number or callable).
+
+    A chord's count is the mean of length / size over its edges weighted by their quads' areas,
+    so the quads holding the area get elements of the asked size (see the module doc).
+    """
     size = size_function(size)
     label, count = chords(mesh)
     p = mesh.points[mesh.corners]  # (C, 4, 2)
@@ -76,13 +87,15 @@ def chord_counts(mesh: Mesh, size) -> tuple[np.ndarray, np.ndarray]:
     length = np.linalg.norm(vec, axis=2)
     mid = (p + 0.5 * vec).reshape(-1, 2)
     ratio = length.ravel() / size_at(size, mid)
+    d1, d2 = p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]
+    weight = np.repeat(0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]), 4)
     chord = label[:, [0, 1, 0, 1]].ravel()
-    mean = np.bincount(chord, weights=ratio, minlength=count) / np.bincount(chord, minlength=count)
+    mean = np.bincount(chord, weights=ratio * weight, minlength=count) / np.bincount(chord, weights=weight, minlength=count)
     per_chord = np.maximum(1, np.rint(mean)).astype(np.int64)
     return per_chord[label[:, 0]], per_chord[label[:, 1]]
 
 
-def coarse_spacing(domain, size, budget: int = 1500):
+def coarse_spacing(domain, size, budget: int = 3000):
     """The front's triangle spacing for a final size ``size``: a number, or a callable if graded.
 
     The coarse mesh gets about ``budget`` quads: spacing = k x size with

@@ -1,5 +1,7 @@
 """Size control: chords of the coarse mesh, one count per chord, sizes near the target."""
 
+import pathlib
+
 import numpy as np
 import pytest
 import shapely
@@ -11,6 +13,8 @@ from autoquad.geometry import Domain, as_domain
 from autoquad.lattice import lattice_mesh
 from autoquad.sizing import chord_counts, chords
 from conftest import DOMAINS, NINEGON_RING
+
+DATA = pathlib.Path(__file__).resolve().parent.parent / "data"
 
 
 def grid_mesh(nx: int, ny: int, turn=None):
@@ -153,3 +157,18 @@ def test_cli_size_and_pair_front(tmp_path, capsys):
         main(["mesh", wkt, "-o", str(out), "--size", "0.05", "--divisions", "2"])
     assert info.value.code == 2
     assert "not allowed with argument --size" in capsys.readouterr().err
+
+
+def test_size_is_honoured_inside_a_densely_digitised_outline():
+    """A 6,000 ft window of the Bronx outline (203 vertices, edges of 20 ft among 6,000 ft of
+    water): the outline forces small coarse quads along it. With chord counts from the unweighted
+    mean of length / size, 30 % of the area had elements over 1.4 h; area weights bring it to 1.4 %."""
+    bronx = as_domain(DATA / "bronx-main.wkt").polygon
+    window = bronx.intersection(shapely.box(1027000, 242000, 1033000, 248000))
+    h = np.sqrt(window.area / 1000)
+    m = autoquad.mesh(window, size=h)
+    p = m.points[m.corners]
+    area = 0.5 * np.abs((p[..., 0] * np.roll(p[..., 1], -1, 1) - p[..., 1] * np.roll(p[..., 0], -1, 1)).sum(1))
+    too_big = np.sqrt(area) >= np.sqrt(2.0) * h
+    assert area[too_big].sum() < 0.03 * area.sum()
+    assert m.n_cells < 5 * 1000  # small elements along the outline: more than area / h^2, boundedly
