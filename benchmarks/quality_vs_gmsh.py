@@ -1,10 +1,11 @@
 """autoquad against Gmsh: element quality and wall time on the same domains and element counts.
 
     python benchmarks/quality_vs_gmsh.py [--targets 10000 100000] [--domains ninegon star40 ...]
+                                         [--outlines bronx water-huge] [--outline-target 100000]
 
-For every domain and target count, autoquad runs its whole pipeline (polygon -> pair front ->
-smoothing -> chord counts for ``size`` -> lattice -> check) with a size chosen to land near the
-target; Gmsh (the ``gmsh`` package: Mesh.Algorithm 8 Frontal-Delaunay for quads, RecombineAll,
+For every domain and target count, autoquad runs its whole default pipeline (polygon -> pair
+front -> smoothing -> chord counts for ``size`` -> lattice -> check) with a size chosen to land
+near the target; Gmsh (the ``gmsh`` package: Mesh.Algorithm 8 Frontal-Delaunay for quads, RecombineAll,
 Mesh.RecombinationAlgorithm 1 Blossom, Mesh.SubdivisionAlgorithm 1 all-quad; Blossom full-quad,
 algorithm 3, refuses domains whose boundary divisions are odd) gets a mesh size calibrated on a run at a tenth
 of the count so that its element count lands near autoquad's. Both meshes are scored by the one
@@ -12,13 +13,19 @@ function :func:`corner_metrics` over their corner arrays.
 
 autoquad's time is the best of three runs; Gmsh's the best of three where one run takes under a
 second, else one run (model building, meshing and reading the mesh back; calibration runs are not
-timed).
+timed). The spread column is autoquad's slowest over its fastest run: how noisy the machine was.
+
+Long real outlines (the Bronx, 5,804 vertices; earcut's water-huge, its largest valid part): the
+default mesh (divisions 1) with the pair and the split front (time per element, their ratio), and
+the mesh at a size h set for ``--outline-target`` elements beside Gmsh at the same h (no count
+calibration: a densely digitised outline forces both meshers' counts above area / h^2).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -42,13 +49,21 @@ def _star(n_tips: int = 20, r_in: float = 0.45, r_out: float = 1.0) -> Polygon:
 def _earcut(name: str) -> Polygon:
     """An earcut fixture from data/earcut; invalid ones are repaired (largest valid part)."""
     rings = json.loads((ROOT / "data" / "earcut" / name).read_text())
-    poly = Polygon(rings[0], rings[1:])
+    poly = Polygon(rings[0], [r for r in rings[1:] if len(r) >= 3])  # drop 1- and 2-point "holes"
     if poly.is_valid:
         return poly
     fixed = shapely.make_valid(poly)
-    parts = [g for g in shapely.get_parts(fixed) if g.geom_type == "Polygon"]
+    parts = [g for part in shapely.get_parts(fixed) for g in shapely.get_parts(part) if g.geom_type == "Polygon"]
     return max(parts, key=lambda g: g.area)
 
+
+def _bronx() -> Polygon:
+    from autoquad.geometry import as_domain
+
+    return as_domain(ROOT / "data" / "bronx-main.wkt").polygon.geoms[0]
+
+
+OUTLINES = {"bronx": _bronx, "water-huge": lambda: _earcut("water-huge.json")}
 
 DOMAINS = {
     "quadrilateral": lambda: Polygon([(0, 0), (10, 0), (8, 7), (0, 10)]),
@@ -110,17 +125,17 @@ def domain_min_angle(poly: Polygon) -> float:
 
 
 def _best_time(fn, repeat: int = 3):
-    """(last result, best wall time in seconds of ``repeat`` runs)."""
+    """(last result, best wall time in seconds of ``repeat`` runs, slowest / fastest)."""
     seconds = []
     for _ in range(repeat):
         start = time.perf_counter()
         result = fn()
         seconds.append(time.perf_counter() - start)
-    return result, min(seconds)
+    return result, min(seconds), max(seconds) / min(seconds)
 
 
 def run_autoquad(poly: Polygon, target: int):
-    """(mesh, best seconds, best seconds without the final check) near ``target`` elements.
+    """(mesh, best seconds, best seconds without the final check, spread) near ``target`` elements.
 
     The size starts at sqrt(area / target) and is rescaled (up to five times) until the element
     count is within 10 % of the target, else the closest try is kept (chord counts are whole
@@ -128,15 +143,15 @@ def run_autoquad(poly: Polygon, target: int):
     """
     size, tries = np.sqrt(poly.area / target), []
     for _ in range(5):
-        count = autoquad.mesh(poly, size=size, front="pair", check=False).n_cells
+        count = autoquad.mesh(poly, size=size, check=False).n_cells
         tries.append((abs(count - target), size))
         if abs(count - target) <= 0.1 * target:
             break
         size *= np.sqrt(count / target) * (1.0 + 0.03 * len(tries))  # nudge off a step
     size = min(tries)[1]
-    mesh, seconds = _best_time(lambda: autoquad.mesh(poly, size=size, front="pair"))
-    _, unchecked = _best_time(lambda: autoquad.mesh(poly, size=size, front="pair", check=False))
-    return mesh, seconds, unchecked
+    mesh, seconds, spread = _best_time(lambda: autoquad.mesh(poly, size=size))
+    _, unchecked, _ = _best_time(lambda: autoquad.mesh(poly, size=size, check=False))
+    return mesh, seconds, unchecked, spread
 
 
 def gmsh_quads(poly: Polygon, size: float):
@@ -193,7 +208,7 @@ def run_gmsh(poly: Polygon, count: int):
 TARGETS = [
     ("sj_median", ">=", 0.0),
     ("share_45_135", ">=", 0.0),
-    ("sj_p1", ">=", -0.05),
+    ("sj_p1", ">=", -0.02),
 ]
 
 
@@ -207,39 +222,92 @@ def verdict(aq: dict, gm: dict, corner: float, ratio: float) -> list[str]:
     return missed
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--targets", type=int, nargs="+", default=[10_000, 100_000])
-    parser.add_argument("--domains", nargs="+", default=list(DOMAINS), choices=list(DOMAINS))
-    args = parser.parse_args(argv)
-    autoquad.mesh(DOMAINS["ninegon"](), size=0.05, front="pair")  # warm-up: imports, caches
-    header = (
-        "| domain | target | elements aq / gmsh | time aq / gmsh (ms) | ratio | aq check (ms) | SJ min aq / gmsh "
-        "| SJ 1% aq / gmsh | SJ median aq / gmsh | angle min aq / gmsh (domain) | angle max aq / gmsh "
-        "| in [45,135] aq / gmsh | missed |"
-    )
-    print(header)
-    print("|" + "---|" * (header.count("|") - 1))
-    for name in args.domains:
+def _row(cells) -> str:
+    return "| " + " | ".join(str(c) for c in cells) + " |"
+
+
+def domain_table(names, targets) -> None:
+    """The eight domains at each target count: autoquad's default beside Gmsh at its count."""
+    header = [
+        "domain", "target", "elements aq / gmsh", "time aq / gmsh (ms)", "ratio", "aq check (ms)", "spread",
+        "SJ min aq / gmsh", "SJ 1% aq / gmsh", "SJ median aq / gmsh", "angle min aq / gmsh (domain)",
+        "angle max aq / gmsh", "in [45,135] aq / gmsh", "missed",
+    ]
+    print(_row(header))
+    print("|" + "---|" * len(header))
+    for name in names:
         poly = DOMAINS[name]()
         corner = domain_min_angle(poly)
-        for target in args.targets:
-            mesh, t_aq, t_unchecked = run_autoquad(poly, target)
+        for target in targets:
+            mesh, t_aq, t_unchecked, spread = run_autoquad(poly, target)
             aq = corner_metrics(mesh.points, mesh.corners)
             g_points, g_quads, t_gm, left = run_gmsh(poly, mesh.n_cells)
             gm = corner_metrics(g_points, g_quads)
             ratio = t_gm / t_aq
-            missed = verdict(aq, gm, corner, ratio)
             tri = f" (+{left} tri)" if left else ""
-            print(
-                f"| {name} | {target:.0e} | {aq['elements']} / {gm['elements']}{tri} | {1e3 * t_aq:.1f} / "
-                f"{1e3 * t_gm:.0f} | {ratio:.0f}x | {1e3 * (t_aq - t_unchecked):.0f} | {aq['sj_min']:.3f} / {gm['sj_min']:.3f} | "
-                f"{aq['sj_p1']:.3f} / {gm['sj_p1']:.3f} | {aq['sj_median']:.5f} / {gm['sj_median']:.5f} | "
-                f"{aq['angle_min']:.1f} / {gm['angle_min']:.1f} ({corner:.1f}) | {aq['angle_max']:.1f} / "
-                f"{gm['angle_max']:.1f} | {aq['share_45_135']:.4f} / {gm['share_45_135']:.4f} | "
-                f"{', '.join(missed) or '-'} |",
-                flush=True,
-            )
+            print(_row([
+                name, f"{target:.0e}", f"{aq['elements']} / {gm['elements']}{tri}", f"{1e3 * t_aq:.1f} / {1e3 * t_gm:.0f}",
+                f"{ratio:.0f}x", f"{1e3 * (t_aq - t_unchecked):.0f}", f"{spread:.2f}",
+                f"{aq['sj_min']:.3f} / {gm['sj_min']:.3f}", f"{aq['sj_p1']:.3f} / {gm['sj_p1']:.3f}",
+                f"{aq['sj_median']:.5f} / {gm['sj_median']:.5f}",
+                f"{aq['angle_min']:.1f} / {gm['angle_min']:.1f} ({corner:.1f})",
+                f"{aq['angle_max']:.1f} / {gm['angle_max']:.1f}",
+                f"{aq['share_45_135']:.4f} / {gm['share_45_135']:.4f}", ", ".join(verdict(aq, gm, corner, ratio)) or "-",
+            ]), flush=True)
+
+
+def outline_tables(names, target: int) -> None:
+    """Long real outlines: the default mesh with both fronts, then autoquad and Gmsh at one size."""
+    header = ["outline", "vertices", "front", "elements", "time (ms)", "us / element", "spread"]
+    print(_row(header))
+    print("|" + "---|" * len(header))
+    polys = {name: OUTLINES[name]() for name in names}
+    for name, poly in polys.items():
+        vertices = sum(len(r.coords) - 1 for r in [poly.exterior, *poly.interiors])
+        per = {}
+        for front in ("pair", "split"):
+            mesh, seconds, spread = _best_time(lambda: autoquad.mesh(poly, front=front))
+            per[front] = seconds / mesh.n_cells
+            print(_row([name, vertices, front, mesh.n_cells, f"{1e3 * seconds:.0f}", f"{1e6 * per[front]:.1f}", f"{spread:.2f}"]))
+        print(_row([name, vertices, "pair / split per element", "", "", f"{per['pair'] / per['split']:.2f}x", ""]), flush=True)
+    print()
+    header = [
+        "outline", "size h", "elements aq / gmsh", "time aq / gmsh (ms)", "aq us / element", "SJ min aq / gmsh",
+        "SJ 1% aq / gmsh", "SJ median aq / gmsh", "angle min aq / gmsh (domain)", "in [45,135] aq / gmsh",
+    ]
+    print(_row(header))
+    print("|" + "---|" * len(header))
+    for name, poly in polys.items():
+        size = float(np.sqrt(poly.area / target))
+        mesh, t_aq, _ = _best_time(lambda: autoquad.mesh(poly, size=size))
+        aq = corner_metrics(mesh.points, mesh.corners)
+        g_points, g_quads, t_gm, left = gmsh_quads(poly, size)
+        gm = corner_metrics(g_points, g_quads)
+        tri = f" (+{left} tri)" if left else ""
+        print(_row([
+            name, f"{size:.4g}", f"{aq['elements']} / {gm['elements']}{tri}", f"{1e3 * t_aq:.0f} / {1e3 * t_gm:.0f}",
+            f"{1e6 * t_aq / mesh.n_cells:.1f}", f"{aq['sj_min']:.3f} / {gm['sj_min']:.3f}",
+            f"{aq['sj_p1']:.3f} / {gm['sj_p1']:.3f}", f"{aq['sj_median']:.5f} / {gm['sj_median']:.5f}",
+            f"{aq['angle_min']:.1f} / {gm['angle_min']:.1f} ({domain_min_angle(poly):.1f})",
+            f"{aq['share_45_135']:.4f} / {gm['share_45_135']:.4f}",
+        ]), flush=True)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--targets", type=int, nargs="+", default=[10_000, 100_000])
+    parser.add_argument("--domains", nargs="*", default=list(DOMAINS), choices=list(DOMAINS))
+    parser.add_argument("--outlines", nargs="*", default=list(OUTLINES), choices=list(OUTLINES))
+    parser.add_argument("--outline-target", type=int, default=100_000)
+    args = parser.parse_args(argv)
+    autoquad.mesh(DOMAINS["ninegon"](), size=0.05)  # warm-up: imports, caches
+    load = os.getloadavg()[0]
+    if args.domains:
+        domain_table(args.domains, args.targets)
+        print()
+    if args.outlines:
+        outline_tables(args.outlines, args.outline_target)
+    print(f"\nload average (1 min) at start {load:.1f}, at end {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     return 0
 
 
