@@ -30,7 +30,9 @@ import json
 import multiprocessing
 import os
 import pickle
+import re
 import time
+import warnings
 from collections import deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -41,11 +43,15 @@ from typing import Callable
 import numpy as np
 
 from .api import plan
-from .batch_sources import Feature, output_names, read_features, to_domain
-from .errors import AutoquadError, FormatError, OptionError
+from .errors import AutoquadError, AutoquadWarning, FormatError, OptionError
+from .geometry import as_domain
 from .io import formats_holding, write
 from .mesh import Mesh
+from .prepare import SUMMARY_FIELDS as PREPARE_FIELDS
+from .prepare import summary as prepared_summary
 from .quality import corner_quality
+from .readers import Feature, read, read_features
+from .readers.frames import is_frame
 
 __all__ = [
     "BatchSummary",
@@ -58,13 +64,14 @@ __all__ = [
 ]
 
 DEFAULT_MAX_ELEMENTS = 1_000_000
-MESH_OPTIONS = ("kind", "divisions", "size", "front", "min_angle", "max_area", "smooth", "check")
+INPUT_OPTIONS = ("tolerance", "repair", "simplify")
+MESH_OPTIONS = ("kind", "divisions", "size", "front", "min_angle", "max_area", "smooth", "check", "crs", "to_crs", *INPUT_OPTIONS)
 PROPERTY_OPTIONS = ("kind", "divisions", "size", "min_angle", "max_area")
 FORMATS = ("npz", "msh", "vtu", "json")
 MARKERS = ".autoquad"
 SUMMARY_FIELDS = (
     "index", "id", "source", "output", "status", "error_type", "error",
-    "n_elements", "n_nodes", "min_scaled_jacobian", "seconds",
+    "n_elements", "n_nodes", "min_scaled_jacobian", "seconds", *PREPARE_FIELDS,
 )
 
 
@@ -135,6 +142,10 @@ class Result:
     mesh                 the Mesh (mesh_many only; None in run_batch, where it went to ``output``)
     error                the exception of a failed feature
     seconds              meshing time (including the estimate and the checks)
+    outline, crs         the meshed domain (shapely MultiPolygon) and its CRS, for
+                         :func:`autoquad.frames.to_geodataframe` (None unless meshed in this run)
+    prepared             what preparing the input changed: merged (vertices), repaired,
+                         simplified, area_change (autoquad.prepare.summary); None if it failed first
     """
 
     index: int
@@ -148,6 +159,9 @@ class Result:
     min_scaled_jacobian: float | None = None
     seconds: float = 0.0
     output: str | None = None
+    outline: object = None
+    crs: str | None = None
+    prepared: dict | None = None
 
     @property
     def ok(self) -> bool:
@@ -162,6 +176,7 @@ class Result:
             "error": str(self.error) if self.error is not None else None,
             "n_elements": self.n_elements, "n_nodes": self.n_nodes,
             "min_scaled_jacobian": self.min_scaled_jacobian, "seconds": round(self.seconds, 6),
+            **{k: (self.prepared or {}).get(k) for k in PREPARE_FIELDS},
         }
 
 
@@ -192,11 +207,15 @@ def _run_task(task: _Task) -> Result:
     try:
         if task.path is not None:
             _require_format(task.options.get("kind", "quad4"), Path(task.path).suffix)
-        domain = to_domain(feat.geometry, feat.properties)
+        with warnings.catch_warnings():  # what preparing changed goes into the summary
+            warnings.simplefilter("ignore", AutoquadWarning)
+            domain = as_domain(feat, **{k: task.options[k] for k in INPUT_OPTIONS if k in task.options})
+        result.prepared = prepared_summary(domain.changes)
         made = _mesh_feature(domain, task.options, task.max_elements)
         result.seconds = time.perf_counter() - start
         result.n_elements, result.n_nodes = made.n_cells, made.n_points
         result.min_scaled_jacobian = min_scaled_jacobian(made)
+        result.outline, result.crs = made.domain, made.crs
         if task.path is not None:
             write(made, task.path)
             result.output = Path(task.path).name
@@ -227,6 +246,25 @@ def _write_text_atomic(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(text, encoding="utf-8")
     os.replace(tmp, path)
+
+
+def _sanitise(name: str) -> str:
+    clean = re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._")
+    return clean[:80]
+
+
+def output_names(features) -> list[str]:
+    """One unique, file-system-safe stem per feature, from its id (else ``feature-<index>``)."""
+    used: set[str] = set()
+    names = []
+    for feat in features:
+        base = (_sanitise(feat.id) if feat.id is not None else "") or f"feature-{feat.index:05d}"
+        name, k = (base if base.lower() not in used else f"{base}-{feat.index}"), 1
+        while name.lower() in used:
+            name, k = f"{base}-{feat.index}-{k}", k + 1
+        used.add(name.lower())
+        names.append(name)
+    return names
 
 
 # ---------------------------------------------------------------------------------------------
@@ -370,18 +408,24 @@ def mesh_many(
     """Mesh every geometry; one :class:`Result` per geometry, in input order, never raising for one.
 
     geometries    shapely geometries, WKT text, GeoJSON geometry mappings, (n, 2) vertex arrays,
-                  or batch_sources.Feature objects
+                  or autoquad.readers.Feature objects; or a GeoDataFrame / GeoSeries (one feature
+                  per row, its index label as the id, the frame's CRS as the input CRS)
     jobs          worker processes (0 = in this process, unprotected against native crashes)
     max_elements  refuse a geometry whose estimated mesh has more elements (ElementLimitError)
     dask          a Dask scheduler address or distributed.Client to run on instead of processes
     progress      called as progress(done, total, result) after each result
-    options       kind, divisions, size, front, min_angle, max_area, smooth, check (as for autoquad.mesh)
+    options       kind, divisions, size, front, min_angle, max_area, smooth, check, crs, to_crs (as
+                  for autoquad.mesh; crs overrides each feature's own), and the input options
+                  tolerance, repair, simplify; what preparing changed is in each Result's
+                  ``prepared`` (merged, repaired, simplified, area_change: summary columns), not warned
 
     Worker processes start through multiprocessing's forkserver: a script calling this with
     jobs >= 1 needs the usual ``if __name__ == "__main__":`` guard.
     """
     jobs = _check_jobs(jobs)
     options = _mesh_options(options)
+    if is_frame(geometries):
+        geometries = read(geometries)
     feats = [
         replace(g, index=k) if isinstance(g, Feature) else Feature(k, None, f"geometry {k}", g)
         for k, g in enumerate(geometries)
@@ -460,16 +504,19 @@ def run_batch(
     max_elements: int = DEFAULT_MAX_ELEMENTS,
     dask=None,
     progress: Callable[[int, int, Result], None] | None = None,
+    layer: str | None = None,
     **options,
 ) -> BatchSummary:
     """Mesh every feature of ``inputs`` into ``out`` (one file each) plus summary.json / summary.csv.
 
-    inputs      paths: GeoJSON files, folders of .geojson / .wkt files, vector files (pyogrio)
+    inputs      paths: GeoJSON files, folders of .geojson / .wkt files, vector files (pyogrio),
+                drawings; or a GeoDataFrame / GeoSeries (one feature per row)
     format      file format of each mesh: npz, msh, vtu or json (written by autoquad.io.write)
     force       redo every feature, even those complete from an earlier run (a feature is complete
                 when its geometry, properties, options and format are unchanged; the element limit
                 alone does not count: a mesh already made is kept)
     properties  take kind, divisions, size, min_angle, max_area from each feature's properties
+    layer       mesh only this layer of each drawing (DXF); an input without it fails alone
     jobs, max_elements, dask, progress, options: as for :func:`mesh_many`; with ``dask``, the
     workers write into ``out``, which must be on a file system they share.
 
@@ -480,7 +527,7 @@ def run_batch(
     jobs = _check_jobs(jobs)
     base = _mesh_options(options)
     out = Path(out)
-    feats = read_features(inputs)
+    feats = read(inputs) if is_frame(inputs) else read_features(inputs, layer=layer)
     names = output_names(feats)
     (out / MARKERS).mkdir(parents=True, exist_ok=True)
     _clean_temporaries(out)
@@ -505,7 +552,7 @@ def run_batch(
             results[feat.index] = Result(
                 feat.index, feat.id, "skipped", feat.source, n_elements=marker["n_elements"],
                 n_nodes=marker["n_nodes"], min_scaled_jacobian=marker["min_scaled_jacobian"],
-                seconds=marker["seconds"], output=path.name,
+                seconds=marker["seconds"], output=path.name, prepared=marker.get("prepared"),
             )
             continue
         marker_path.unlink(missing_ok=True)
@@ -520,7 +567,7 @@ def run_batch(
             marker = {
                 "key": keys[r.index], "output": r.output, "bytes": path.stat().st_size,
                 "n_elements": r.n_elements, "n_nodes": r.n_nodes,
-                "min_scaled_jacobian": r.min_scaled_jacobian, "seconds": r.seconds,
+                "min_scaled_jacobian": r.min_scaled_jacobian, "seconds": r.seconds, "prepared": r.prepared,
             }
             _write_text_atomic(out / MARKERS / f"{path.stem}.json", json.dumps(marker))
         else:
