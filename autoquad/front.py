@@ -164,14 +164,15 @@ def _check_pslg(verts: np.ndarray, segs: np.ndarray, part: int, boundary: int) -
 
 
 def _commensurate_pitch(local: np.ndarray, longest: float, spacing: float) -> float:
-    """A pitch within -20 %..+25 % of ``spacing`` dividing the longest edge into whole steps and
-    putting the most ring vertices (``local`` (V, 2), lattice frame) on lattice points (then the
-    lattice fits rectilinear domains exactly); ties go to the pitch nearest ``spacing``.
-    ``spacing`` itself where no whole number of steps fits the range (edges of a few pitches)."""
+    """A pitch within about -20 %..+25 % of ``spacing`` dividing the longest edge into whole steps
+    and putting the most ring vertices (``local`` (V, 2), lattice frame) on lattice points (then
+    the lattice fits rectilinear domains exactly); ties go to the pitch nearest ``spacing``.
+    ``spacing`` itself where the longest edge is under 4 of it: a whole number of steps would
+    then be far off (the Bronx's 1,882 ft edge gave 1,882 ft for any asked pitch up to 1,500)."""
     k0 = longest / spacing
-    steps = np.arange(max(1, int(np.ceil(0.8 * k0))), int(np.floor(1.25 * k0)) + 1)
-    if not len(steps):
+    if k0 < 4.0:
         return float(spacing)
+    steps = np.arange(int(np.floor(0.8 * k0)), int(np.ceil(1.25 * k0)) + 1)
     ij = local[None] / (longest / steps)[:, None, None]  # (K, V, 2)
     on = (np.abs(ij - np.rint(ij)) < 1e-6 * np.maximum(1.0, np.abs(ij))).all(axis=2).sum(axis=1)
     best = np.lexsort((np.abs(steps - k0), -on))[0]

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 import autoquad
 from autoquad.api import DEFAULT_FRONT, Plan
-from autoquad.errors import InputError
+from autoquad.errors import InputError, MergeWarning
 from autoquad.front import _pslg
 from autoquad.geometry import as_domain
 from autoquad.smooth import scaled_jacobian
@@ -157,7 +157,9 @@ def outlines_with_close_vertices(draw):
 def test_close_vertices_give_checked_meshes_without_collapsed_edges(poly, kind, sized):
     if not poly.is_valid:
         return
-    domain = as_domain(poly)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MergeWarning)  # companions under 1e-8 of the extent merge
+        domain = as_domain(poly)
     options = dict(size=np.sqrt(poly.area / 2000)) if sized else {}
     plan = autoquad.plan(domain, kind, **options)
     mesh = plan.build()  # checked
