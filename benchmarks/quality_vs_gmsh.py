@@ -190,16 +190,18 @@ def gmsh_quads(poly: Polygon, size: float):
 
 def run_gmsh(poly: Polygon, count: int):
     """Gmsh at about ``count`` quads: the size is calibrated on a run at a tenth of the count,
-    then again (up to twice) on full runs that land more than 10 % off."""
+    then again (up to four times) on full runs that land more than 5 % off; the closest is kept."""
     trial = np.sqrt(10.0 * poly.area / count)
     _, quads, _, _ = gmsh_quads(poly, trial)
     size = trial * np.sqrt(len(quads) / count)
-    result = gmsh_quads(poly, size)
-    for _ in range(2):
-        if abs(len(result[1]) - count) <= 0.1 * count:
+    tries = [(gmsh_quads(poly, size), size)]
+    for _ in range(4):
+        made = len(tries[-1][0][1])
+        if abs(made - count) <= 0.05 * count:
             break
-        size *= np.sqrt(len(result[1]) / count)
-        result = gmsh_quads(poly, size)
+        size *= np.sqrt(made / count) * (1.0 + 0.03 * (len(tries) % 2))  # nudge off a step
+        tries.append((gmsh_quads(poly, size), size))
+    result, size = min(tries, key=lambda t: abs(len(t[0][1]) - count))
     if result[2] < 1.0:  # short runs: best of three, as for autoquad
         result = min([result, gmsh_quads(poly, size), gmsh_quads(poly, size)], key=lambda r: r[2])
     return result
