@@ -8,17 +8,17 @@ square (same centre, rotation and size fitted); a node goes to the mean of its q
         centre c = mean z_k             a = sum conj(r_k) (z_k - c) / 8
         proposal z_k' = c + a r_k       (rotation + scale of the best square)
 
-then a max-min pass: a few rounds in which independent nodes of the worst quads each try 17
+then a max-min pass: a few rounds in which independent nodes of the worst quads each try 9
 positions and keep the one that maximises the smallest scaled Jacobian around them. (A
 length-weighted Laplacian sweep first, tried, changed the medians by under 1e-4 and cost a
 tenth of the smoothing.)
 
-Constrained edges (the boundary edges, tagged with the input ring and edge they lie on) decide
-which nodes may move: a node on exactly two constrained edges of one input line slides along that
-line, kept between its two neighbours on it (in a sweep a quarter of the way from either, in
-the max-min pass 5 %); a node on
-constrained edges of two lines (an input vertex) or on more than two is fixed. Nodes whose quads
-are all squares to within ``settled`` do not move, so exact squares stay exact.
+Constrained edges (the boundary edges, tagged with the input ring and edge they lie on; region
+interfaces can be given the same way) decide which nodes may move: a node on exactly two
+constrained edges of one input line slides along that line, kept between its two neighbours on
+it (in a sweep a quarter of the way from either, in the max-min pass 5 %); a node on constrained
+edges of two lines (an input vertex) or on more than two is fixed. Nodes whose quads are all
+squares to within ``settled`` do not move, so exact squares stay exact.
 
 Guards, per quad: its scaled Jacobian stays at least min(its own, max(the mesh's worst, 0.2)),
 and its shortest edge at least min(half its own ratio, 0.1) times its longest. The scaled
@@ -186,8 +186,9 @@ def _lift_worst(x, y, corners, ct, movable, line_ends, guard, slots, start, roun
     """Max-min optimisation of the nodes of quads scoring under ``below``.
 
     Each round takes an independent set of their movable nodes (each the worst-ranked candidate
-    in all its quads, so no two share a quad) and moves each to whichever of 17 trial positions
-    (the current one, 8 directions x 2 radii scaled to its edges; for sliding nodes, whose
+    in all its quads, so no two share a quad) and moves each to whichever of 9 trial positions
+    (the current one, 8 directions at a radius of ``LIFT_RADII`` mean edges of its quads, the
+    radii taken in turn round by round; for sliding nodes, whose
     neighbours on their line are ``line_ends`` (n, 2) (-1 elsewhere), the same steps projected
     on the line and kept at least 5 % of the way from either neighbour) maximises the smallest
     scaled Jacobian of its quads without breaking the edge-ratio guard. No quad's score falls
@@ -251,7 +252,7 @@ def _lift_worst(x, y, corners, ct, movable, line_ends, guard, slots, start, roun
 
 def smooth(
     mesh: Mesh,
-    sweeps: int = 6,
+    sweeps: int = 8,
     settled: float = 1e-5,
     lift_rounds: int = 4,
     lift_below: float = 0.8,

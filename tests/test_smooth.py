@@ -116,7 +116,7 @@ def test_smoothing_a_distorted_interior_node_recovers_the_square():
     v = lambda x, y: (x * 3 + y).ravel()  # noqa: E731
     quads = np.stack([v(a, b), v(a + 1, b), v(a + 1, b + 1), v(a, b + 1)], axis=1)
     mesh = autoquad.Mesh(pts, quads)
-    # each sweep halves the error: 0.3 off -> under 1e-3 in 12 sweeps, under 5e-3 in the default 6
+    # each sweep halves the error: 0.3 off -> under 1e-3 in 12 sweeps, under 5e-3 in the default 8
     assert np.allclose(smooth(mesh, sweeps=12, settled=0.0).points[4], (1.0, 1.0), atol=1e-3)
     assert np.allclose(smooth(mesh).points[4], (1.0, 1.0), atol=5e-3)
     relaxed = smooth(mesh, sweeps=30)  # stops moving a node once its quads score above 1 - 1e-5
