@@ -14,6 +14,8 @@ from .geometry import as_domain
 from .elements import element
 from .lattice import lattice_mesh, lattice_size
 from .mesh import Mesh
+from .partition import FRONTS as REGION_FRONTS
+from .partition import Partition, as_partition
 from .refine import align, division_counts
 from .sizing import chord_counts, coarse_spacing
 from .smooth import smooth as smooth_mesh
@@ -32,18 +34,33 @@ def coarse_mesh(
     *,
     spacing=None,
     smooth: bool = False,
+    regions: bool = False,
+    snap: float | None = None,
 ) -> Mesh:
     """The coarse all-quad decomposition of ``geometry`` made by the front stage ``front``.
 
     spacing  the front's triangle edge length (number or callable of positions (P, 2)), or None
     smooth   move the coarse nodes towards square quads (:func:`autoquad.smooth.smooth`)
+    regions  mesh a polygon collection as the regions of one mesh (see :func:`mesh`); snap, too
     """
     try:
-        make = FRONTS[front]
+        make = (REGION_FRONTS if regions or isinstance(geometry, Partition) else FRONTS)[front]
     except KeyError:
         raise OptionError(f"front: expected one of {', '.join(FRONTS)}, got {front!r}") from None
-    coarse = make(as_domain(geometry), min_angle=min_angle, max_area=max_area, spacing=spacing)
+    coarse = make(_source(geometry, regions, snap), min_angle=min_angle, max_area=max_area, spacing=spacing)
     return smooth_mesh(coarse) if smooth else coarse
+
+
+def _source(geometry, regions: bool, snap):
+    """The Partition (regions) or Domain that ``geometry`` is read and validated into."""
+    if regions or isinstance(geometry, Partition):
+        return as_partition(geometry, snap=snap)
+    if snap is not None:
+        raise OptionError(
+            f"snap: expected it with regions=True (it joins the borders of several regions), got snap={snap!r} "
+            f"for one polygon"
+        )
+    return as_domain(geometry)
 
 
 @dataclass(frozen=True)
@@ -81,17 +98,24 @@ def plan(
     min_angle: float = 30.0,
     max_area: float | None = None,
     smooth: bool | None = None,
+    regions: bool = False,
+    snap: float | None = None,
 ) -> Plan:
     """The coarse mesh and division counts :func:`mesh` uses (same arguments, no check)."""
-    domain = as_domain(geometry)
+    source = _source(geometry, regions, snap)
     element(kind)
-    if size is None and divisions is None:
-        size = domain.properties.get("size")
     if size is not None and divisions is not None:
         raise OptionError(f"expected divisions or size, not both; got divisions={divisions!r}, size={size!r}")
+    if isinstance(source, Partition):
+        domain = source.domain
+        size = source.size(size) if divisions is None else size
+    else:
+        domain = source
+        if size is None and divisions is None:
+            size = domain.properties.get("size")
     spacing = None if size is None or max_area is not None else coarse_spacing(domain, size)
     smooth = front == "pair" if smooth is None else bool(smooth)
-    coarse = coarse_mesh(domain, front=front, min_angle=min_angle, max_area=max_area, spacing=spacing, smooth=smooth)
+    coarse = coarse_mesh(source, front=front, min_angle=min_angle, max_area=max_area, spacing=spacing, smooth=smooth)
     if size is not None:
         m, n = chord_counts(coarse, size)
     else:
@@ -113,6 +137,8 @@ def mesh(
     max_area: float | None = None,
     smooth: bool | None = None,
     check: bool = True,
+    regions: bool = False,
+    snap: float | None = None,
 ) -> Mesh:
     """Mesh ``geometry`` with conforming, convex, counter-clockwise quadrilaterals of ``kind``.
 
@@ -131,7 +157,16 @@ def mesh(
     smooth     smooth the coarse mesh first (boundary nodes stay on their input edges); default
                on for "pair", off for "split" (whose meshes stay as the paper's method makes them)
     check      run :func:`autoquad.check` on the result (on by default)
+    regions    mesh a collection of polygons (FeatureCollection, GeometryCollection, list of
+               polygons, vector layer, .poly file) as the regions of one conforming mesh: shared
+               borders meshed once, ``mesh.regions`` and ``region_names`` (feature id, else
+               ``name`` property, else ``region-k``), interface tags ``"a|b"``; each region's
+               ``size`` property is its element size (``size=`` for the others). See
+               :mod:`autoquad.partition`
+    snap       with ``regions``: join borders that nearly match, within this distance (input
+               units); what moved is warned about and kept in ``mesh.snapped``
     """
     return plan(
-        geometry, kind, divisions, size=size, front=front, min_angle=min_angle, max_area=max_area, smooth=smooth
+        geometry, kind, divisions, size=size, front=front, min_angle=min_angle, max_area=max_area, smooth=smooth,
+        regions=regions, snap=snap,
     ).build(check)

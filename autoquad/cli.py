@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 import autoquad
@@ -73,6 +74,13 @@ def _add_mesh(p: argparse.ArgumentParser) -> None:
         help="mesh file; the suffix chooses the format: .msh .vtu .xdmf .inp .npz .json",
     )
     _add_meshing_options(p)
+    p.add_argument(
+        "--regions", action="store_true",
+        help="mesh every feature of INPUT (a FeatureCollection, vector layer, .poly file, ...) as a region of one "
+        "conforming mesh: shared borders meshed once, interfaces tagged 'a|b'",
+    )
+    p.add_argument("--snap", type=float, default=None, metavar="TOL",
+                   help="with --regions: join borders that nearly match, within TOL (input units)")
     _add_output_options(p)
     p.add_argument("--report", type=Path, help="quality report file (.json, .md or .html)")
     p.add_argument("--plot", type=Path, help="picture of the mesh (.png, .svg or .pdf)")
@@ -83,9 +91,16 @@ def _add_mesh(p: argparse.ArgumentParser) -> None:
 
 
 def _run_mesh(args, out) -> int:
-    mesh = autoquad.mesh(args.input, **_meshing_options(args))
+    from .partition import SnapWarning
+
+    with warnings.catch_warnings():  # what snapping moved is printed below
+        warnings.simplefilter("ignore", SnapWarning)
+        mesh = autoquad.mesh(args.input, **_meshing_options(args), regions=args.regions, snap=args.snap)
     _write(mesh, args.output, args)
-    print(f"{args.output}: {mesh.n_cells} {mesh.kind} elements, {mesh.n_points} nodes", file=out)
+    regions = f", {len(mesh.region_names)} regions, {len(mesh.interface_names)} interfaces" if args.regions else ""
+    print(f"{args.output}: {mesh.n_cells} {mesh.kind} elements, {mesh.n_points} nodes{regions}", file=out)
+    if mesh.snapped is not None and mesh.snapped.moved:
+        print(f"{args.output}: {mesh.snapped}", file=out)
     if args.plot:
         autoquad.plot(mesh, args.plot, color_by=args.plot_color_by, explode=args.plot_explode)
         print(f"{args.plot}: picture", file=out)

@@ -12,6 +12,7 @@ that do not know autoquad. Messages say what was expected, what was found and wh
     |   +-- TooFewVerticesError    fewer than 3 distinct vertices in a ring
     |   +-- ZeroAreaError          a ring or polygon with zero area
     |   +-- SelfIntersectionError  ring crosses or touches itself (with the point)
+    |   |   +-- OverlapError       regions of a collection that overlap (with the point)
     |   +-- HoleError              a hole outside or crossing its shell, overlapping another, or
     |   |                          touching either along a line or so the interior falls apart
     |   +-- SliverError            vertices or edges closer than rounding can resolve (with the point)
@@ -37,6 +38,7 @@ __all__ = [
     "TooFewVerticesError",
     "ZeroAreaError",
     "SelfIntersectionError",
+    "OverlapError",
     "HoleError",
     "SliverError",
     "OptionError",
@@ -87,6 +89,10 @@ class SelfIntersectionError(InputError):
     def __init__(self, message: str, point: tuple[float, float] | None = None):
         super().__init__(message)
         self.point = point
+
+
+class OverlapError(SelfIntersectionError):
+    """Regions of a collection overlap by more than the snapping tolerance; ``point`` holds the (x, y) where."""
 
 
 class HoleError(InputError):

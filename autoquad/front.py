@@ -265,11 +265,14 @@ def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None, 
     )
 
 
-def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edge) -> Mesh:
+def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edge, regions=None, region_names=()) -> Mesh:
     r"""All-quad mesh: every quad into four and every triangle into three, midpoints shared.
 
     Quads (Q, 4) and triangles (T, 3) are CCW over ``points`` (N, 2) and together cover the domain
-    conformingly; the segments (S, 2) are the boundary edges with their ring and input edge. Node
+    conformingly; the segments (S, 2) are the constrained edges with their ring and input edge.
+    ``regions``: None, or the region of every quad (Q,) and triangle (T,) (a partition); then the
+    sub-quads keep their region and every edge between two regions is an interface edge whose
+    segment is the ``seg_edge`` of the segment it halves. Node
     numbering: [points | one midpoint per side | quad centres | triangle centroids]::
 
         d --- m_cd --- c          quad (a, b, c, d) gives (a, m_ab, g, m_da), (b, m_bc, g, m_ab),
@@ -306,7 +309,7 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
     seg_keys = np.minimum(seg_edges[:, 0], seg_edges[:, 1]) * n + np.maximum(seg_edges[:, 0], seg_edges[:, 1])
     order = np.argsort(seg_keys)
     where = order[np.searchsorted(seg_keys, keys[half_of], sorter=order)]
-    return Mesh(
+    mesh = Mesh(
         coords,
         cells,
         "quad4",
@@ -316,7 +319,16 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
         ring_names=domain.ring_names,
         edge_names=domain.edge_names,
         domain=domain.polygon,
+        regions=None if regions is None else np.concatenate([np.repeat(regions[0], 4), np.repeat(regions[1], 3)]),
+        region_names=region_names,
     )
+    if regions is None or not len(mesh.interface_edges):
+        return mesh
+    ends = mesh.interface_edges
+    half_of = np.where(ends[:, 0] >= n, ends[:, 0], ends[:, 1]) - n
+    where = order[np.minimum(np.searchsorted(seg_keys, keys[half_of], sorter=order), len(order) - 1)]
+    segment = np.where(seg_keys[where] == keys[half_of], seg_edge[where], -1)
+    return mesh.replace(interface_edges=ends, interface_regions=mesh.interface_regions, interface_segment=segment)
 
 
 def split(domain, min_angle: float = 30.0, max_area: float | None = None, spacing=None) -> Mesh:

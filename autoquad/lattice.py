@@ -171,6 +171,7 @@ def lattice_mesh(mesh: Mesh, m, n, kind: str) -> Mesh:
         interface_edges=interface[0],
         interface_regions=interface[1],
         interface_segment=interface[2],
+        snapped=mesh.snapped,
     )
 
 

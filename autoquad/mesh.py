@@ -39,6 +39,9 @@ shared segments, oriented with the lower region on the left, ``interface_regions
 regions, ``interface_segment`` the PSLG segment's id. A smoother moves an interface node only along
 its segment (its two interface edges of one pair and one segment >= 0), else keeps it fixed, as it
 does for boundary nodes; nodes where three or more regions meet stay fixed.
+
+``snapped`` is what snapping the regions' borders together moved (an
+:class:`autoquad.snap.Snapped`) for a mesh made from a polygon collection, else None; stages keep it.
 """
 
 from __future__ import annotations
@@ -197,6 +200,7 @@ class Mesh:
     interface_edges: np.ndarray | None = None
     interface_regions: np.ndarray | None = None
     interface_segment: np.ndarray | None = None
+    snapped: Any = field(default=None, repr=False)
 
     def __post_init__(self):
         points = _as_array(self.points, np.float64, 2, "points", 2)

@@ -47,13 +47,16 @@ def candidate_pairs(points: np.ndarray, tris: np.ndarray):
     return pairs, quads, scaled_jacobian(points, quads)
 
 
-def match_triangles(points: np.ndarray, tris: np.ndarray, min_quality: float = 0.35):
+def match_triangles(points: np.ndarray, tris: np.ndarray, min_quality: float = 0.35, labels=None):
     """Greedy maximum-quality matching of CCW triangles into convex quads.
 
-    Returns quads (Q, 4) CCW and the unmatched triangles (R, 3); 2 Q + R = T.
+    Returns quads (Q, 4) CCW and the unmatched triangles (R, 3); 2 Q + R = T. With ``labels``
+    (T,) only triangles of one label are paired (the regions of a partition).
     """
     pairs, quads, weight = candidate_pairs(points, tris)
     keep = weight > min_quality
+    if labels is not None:
+        keep &= labels[pairs[:, 0]] == labels[pairs[:, 1]]
     pairs, quads, weight = pairs[keep], quads[keep], weight[keep]
     t = len(tris)
     # rank candidates by weight (ties by position) so that "best" is a unique integer per triangle

@@ -14,8 +14,8 @@ Two kinds of vectorised sweep, each over all restless nodes at once:
 then a max-min pass: a few rounds in which independent nodes of the worst quads each try 17
 positions and keep the one that maximises the smallest scaled Jacobian around them.
 
-Constrained edges (the boundary edges, tagged with the input ring and edge they lie on) decide
-which nodes may move: a node on exactly two constrained edges of one input line slides along that
+Constrained edges (the boundary edges, tagged with the input ring and edge they lie on, and the
+interface edges between regions, tagged with their border segment) decide which nodes may move: a node on exactly two constrained edges of one input line slides along that
 line, kept between its two neighbours on it (in a sweep a quarter of the way from either, in
 the max-min pass 5 %); a node on
 constrained edges of two lines (an input vertex) or on more than two is fixed. Nodes whose quads
@@ -266,7 +266,10 @@ def smooth(
         return mesh
     line = np.where(mesh.boundary_segment >= 0, mesh.boundary_ring * (int(mesh.boundary_segment.max()) + 1)
                     + mesh.boundary_segment, -1)
-    slide, prv, nxt, fixed = sliding_nodes(n, mesh.boundary_edges, line)
+    border = np.where(mesh.interface_segment >= 0, max(int(line.max()) + 1, 0) + mesh.interface_segment, -1)
+    slide, prv, nxt, fixed = sliding_nodes(
+        n, np.concatenate([mesh.boundary_edges, mesh.interface_edges]), np.concatenate([line, border])
+    )
     pinned = np.zeros(n, dtype=bool)
     pinned[fixed] = True
     slots, start = _incidence(corners, n)

@@ -9,9 +9,11 @@ distance from that line (negative in "left") and t the coordinate along it, the 
     u = (sin(2 s) / k + 1) cos(t)
 
 is continuous, its flux k du/ds = 2 cos(2 s) cos(t) is continuous across the interface, and its
-gradient jumps there (a kink). The coarse quads are given by hand (the paper's manual mode) with a
-region per quad; autoquad refines them, the mesh goes through a Gmsh .msh file and meshio into
-scikit-fem, which takes the conductivity from the file's physical surfaces ("left", "right").
+gradient jumps there (a kink). The mesh comes either from coarse quads given by hand (the paper's
+manual mode, a region per quad) that autoquad refines, or from the two polygons themselves,
+meshed together by ``autoquad.mesh(collection, regions=True)``; it goes through a Gmsh .msh file
+and meshio into scikit-fem, which takes the conductivity from the file's physical surfaces
+("left", "right").
 
 On a mesh whose elements follow the interface the L2 error falls at the element's rate (h^2 for
 quad4, h^3 for quad8 and quad9). If the regions do not conform (each meshed on its own, the border's
@@ -67,6 +69,22 @@ def coarse_plate():
     quads = np.stack([ids[:-1, :-1], ids[1:, :-1], ids[1:, 1:], ids[:-1, 1:]], axis=-1).reshape(-1, 4)
     regions = np.repeat([0, 0, 1, 1], 2)
     return autoquad.Mesh(points, quads, regions=regions, region_names=("left", "right"))
+
+
+def plate_polygons() -> dict:
+    """The plate as two polygons meeting on the interface: a FeatureCollection, ids "left", "right"."""
+    rings = {"left": [(0, 0), (*A,), (*B,), (0, 1)], "right": [(*A,), (2, 0), (2, 1), (*B,)]}
+    return {"type": "FeatureCollection", "features": [
+        {"type": "Feature", "id": name, "properties": {}, "geometry": {"type": "Polygon", "coordinates": [ring + ring[:1]]}}
+        for name, ring in rings.items()
+    ]}
+
+
+def from_polygons(kind: str, divisions: int):
+    """The two polygons meshed as regions of one mesh: the same coarse mesh, divided ``divisions`` times."""
+    import autoquad
+
+    return autoquad.mesh(plate_polygons(), kind, divisions, regions=True)
 
 
 def refined(kind: str, divisions: int):
@@ -152,7 +170,7 @@ def solve(path) -> tuple[float, float]:
 def convergence(kind: str, divisions=(2, 4, 8), workdir=None, build=refined, relabel=None):
     """(h, error) per refinement and the log-log slope of error against h.
 
-    build    refined (conforming, regions right) or separately (border meshed twice)
+    build    refined or from_polygons (conforming, regions right) or separately (border meshed twice)
     relabel  None, or a function (mesh -> regions) that gives the elements other regions
     """
     import autoquad.io
@@ -181,9 +199,10 @@ def one_layer_off(mesh):
 
 def main() -> int:
     logging.getLogger("skfem").setLevel(logging.ERROR)  # skfem cannot read quad9's line3 tags itself
-    cases = [("conforming", refined, None), ("one layer mislabelled", refined, one_layer_off),
+    cases = [("conforming", refined, None), ("regions=True", from_polygons, None),
+             ("one layer mislabelled", refined, one_layer_off),
              ("mislabelled (x < 1)", refined, vertical_split), ("border meshed twice", separately, None)]
-    for kind, divisions in (("quad4", (2, 4, 8, 16)), ("quad8", (1, 2, 4, 8)), ("quad9", (1, 2, 4, 8))):
+    for kind, divisions in (("quad4", (1, 2, 4, 8)), ("quad8", (1, 2, 4, 8)), ("quad9", (1, 2, 4, 8))):
         for label, build, relabel in cases:
             results, slope = convergence(kind, divisions, build=build, relabel=relabel)
             errors = "  ".join(f"{e:.2e}" for _, e in results)

@@ -1,7 +1,8 @@
 """Proof by scikit-fem: two materials, a conductivity jump across a slanted interface.
 
 The conductivity comes from the .msh file's physical surfaces (examples/two_materials_scikit_fem.py).
-On the conforming multi-region mesh the L2 error falls at the element's rate; with one layer of
+On the conforming multi-region mesh (coarse quads by hand, or the two polygons meshed by
+``autoquad.mesh(..., regions=True)``) the L2 error falls at the element's rate; with one layer of
 elements mislabelled, or with the border meshed twice (nodes not shared), it does not.
 """
 
@@ -45,6 +46,18 @@ def test_two_materials_converge_at_the_element_rate(tmp_path, kind, rate, divisi
     for d in divisions:
         autoquad.check(example.refined(kind, d))
     results, slope = example.convergence(kind, divisions, workdir=tmp_path)
+    errors = [e for _, e in results]
+    assert errors[0] > errors[1] > errors[2]
+    assert rate - 0.25 < slope < rate + 0.4, (results, slope)
+
+
+@pytest.mark.parametrize("kind, rate", [("quad4", 2), ("quad8", 3), ("quad9", 3)])
+def test_two_polygons_meshed_as_regions_converge_at_the_element_rate(tmp_path, kind, rate):
+    mesh = example.from_polygons(kind, 1)
+    assert mesh.region_names == ("left", "right") and mesh.interface_names == ("left|right",)
+    border = mesh.points[mesh.boundary("left|right").nodes]
+    assert np.abs(example.coordinates(*border.T)[0]).max() < 1e-12  # every border node on the interface
+    results, slope = example.convergence(kind, (1, 2, 4), workdir=tmp_path, build=example.from_polygons)
     errors = [e for _, e in results]
     assert errors[0] > errors[1] > errors[2]
     assert rate - 0.25 < slope < rate + 0.4, (results, slope)

@@ -3,6 +3,8 @@
     read(obj)              -> [Feature]              any accepted input, every feature in it
     read_geometry(obj)     -> (geometry, properties)  an input of exactly one feature, parsed
     read_features(inputs)  -> [Feature]              files and folders (batches), numbered over all
+    read_collection(obj)   -> [Feature]              the members of a collection (regions): read(obj),
+                                                     GeometryCollections and lists split too
 
 A :class:`Feature` holds one geometry with its id, properties, source (``path#n``) and the name
 messages give it (``x.geojson.features[3].geometry``). Collection readers leave each geometry
@@ -24,10 +26,11 @@ Accepted, one module per source, chosen by the Python type or the file suffix:
     files        a path: its suffix's reader; a folder: its entries with   os.PathLike
                  a registered suffix
     vector       GeoPackage, Shapefile, FlatGeobuf, ... (optional pyogrio) .gpkg, .shp, .fgb, ...
+    poly         Triangle's .poly PSLG: one feature per regional attribute .poly
     feature      a Feature reads as itself                                 Feature
 
 A new reader is one module with ``read(obj, where) -> list[Feature]`` and one line below, e.g.
-``register(poly.read, suffixes=(".poly",))`` or ``register(frames.read,
+``register(poly.read, suffixes=(".poly",))`` (below) or ``register(frames.read,
 types=("geopandas.geodataframe.GeoDataFrame",))`` (see :func:`registry.register`). An unknown
 suffix is a FormatError naming the known ones.
 """
@@ -39,12 +42,13 @@ import os
 import numpy as np
 from shapely.geometry.base import BaseGeometry
 
-from . import coordinates, feature, files, geojson, shapes, text, vector, wkt
+from . import coordinates, feature, files, geojson, poly, shapes, text, vector, wkt
+from .collection import read_collection
 from .feature import Feature
 from .files import read_features
 from .registry import read, read_geometry, register, suffixes
 
-__all__ = ["Feature", "read", "read_geometry", "read_features", "register", "suffixes"]
+__all__ = ["Feature", "read", "read_collection", "read_geometry", "read_features", "register", "suffixes"]
 
 register(shapes.read, types=(BaseGeometry,))
 register(shapes.read_wkb, types=(bytes, bytearray, memoryview))
@@ -58,3 +62,4 @@ register(files.read, types=(os.PathLike,))
 register(wkt.read_file, suffixes=(".wkt",))
 register(geojson.read_file, suffixes=(".geojson", ".json"))
 register(vector.read, suffixes=vector.SUFFIXES, requires=vector.REQUIRES)
+register(poly.read, suffixes=(".poly",))

@@ -21,7 +21,7 @@ from . import coordinates
 from .feature import Feature
 from .files import read_text
 
-__all__ = ["GeoInterface", "read", "read_interface", "read_text_json", "read_file", "features", "parse"]
+__all__ = ["GeoInterface", "read", "read_interface", "read_text_json", "read_file", "features", "parse", "load"]
 
 _OTHER_GEOMETRIES = {"Point", "MultiPoint", "LineString", "MultiLineString", "GeometryCollection"}
 
@@ -49,7 +49,7 @@ def read_interface(obj, where: str | None = None) -> list[Feature]:
 def read_text_json(text: str, where: str | None = None) -> list[Feature]:
     """The features of JSON text: a GeoJSON object, or a coordinate list (parsed)."""
     where = where or "JSON text"
-    data = _load(text, where)
+    data = load(text, where)
     if isinstance(data, list):
         return coordinates.read(data, f"{where}: coordinates")
     return read(data, where)
@@ -59,7 +59,7 @@ def read_file(path, where: str | None = None) -> list[Feature]:
     """The features of a .geojson / .json file, numbered ``path#n``; a coordinate list is one
     feature named by the file's stem."""
     where = where or str(path)
-    data = _load(read_text(path), where)
+    data = load(read_text(path), where)
     if isinstance(data, list):
         return [Feature(0, path.stem, str(path), coordinates.parse(data, f"{where}: coordinates"), where=where)]
     return features(data, where)
@@ -115,7 +115,8 @@ def _type(data, where: str) -> str:
     return data["type"]
 
 
-def _load(text: str, where: str):
+def load(text: str, where: str):
+    """The JSON value of ``text``; a ParseError with line and column if it is malformed."""
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:

@@ -107,7 +107,8 @@ def read_geometry(obj, where: str | None = None) -> tuple[BaseGeometry, dict]:
             raise EmptyGeometryError(f"{name}: expected one feature, got an empty collection")
         raise InputError(
             f"{name}: expected exactly one feature, got {len(features)} features; mesh several "
-            f"features with the batch API (autoquad.batch)"
+            f"features with the batch API (autoquad.batch), or as the regions of one mesh "
+            f"(autoquad.mesh(..., regions=True), autoquad mesh --regions)"
         )
     feature = features[0]
     if feature.error is not None:

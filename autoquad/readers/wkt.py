@@ -4,6 +4,7 @@
     MULTIPOLYGON Z (((0 0 1, ...)))      SRID=4326;POLYGON (...)      POLYGON EMPTY
 
 Keywords in any case; Z, M and ZM (m dropped); other geometry types are a GeometryTypeError;
+a GEOMETRYCOLLECTION of polygons is read member by member by :func:`parse_members` (regions);
 malformed text a ParseError "malformed WKT at line l, column c: expected ..., got ...".
 """
 
@@ -20,7 +21,7 @@ from .coordinates import multipolygon, polygon
 from .feature import Feature
 from .files import read_text
 
-__all__ = ["WKT", "read", "read_file", "parse", "is_wkt"]
+__all__ = ["WKT", "read", "read_file", "parse", "parse_members", "is_wkt", "is_collection"]
 
 
 class WKT(str):
@@ -48,6 +49,17 @@ def is_wkt(text: str) -> bool:
 def parse(text: str, where: str) -> BaseGeometry:
     """The Polygon or MultiPolygon of WKT ``text``; messages start with ``where``."""
     return _WKTReader(text, where).geometry()
+
+
+def is_collection(text: str) -> bool:
+    """Whether ``text`` starts like a WKT GEOMETRYCOLLECTION (perhaps after SRID=n;)."""
+    word = re.match(r"(?:SRID\s*=\s*\d+\s*;)?\s*([A-Za-z]+)", text)
+    return bool(word and (_wkt_type(word.group(1)) or ("",))[0] == "GEOMETRYCOLLECTION")
+
+
+def parse_members(text: str, where: str) -> list[BaseGeometry]:
+    """The members of a WKT GEOMETRYCOLLECTION of Polygons and MultiPolygons, in order."""
+    return _WKTReader(text, where).members()
 
 
 _WKT_TYPES = {
@@ -106,20 +118,46 @@ class _WKTReader:
         self.i += 1
 
     def geometry(self) -> BaseGeometry:
+        self._srid()
+        geom = self._polygonal(self.source)
+        self._end()
+        return geom
+
+    def members(self) -> list[BaseGeometry]:
+        """GEOMETRYCOLLECTION [Z|M|ZM] (member, ...) or EMPTY, every member a (Multi)Polygon."""
+        self._srid()
         kind, value, offset = self.peek()
-        if value.upper() == "SRID":
+        if kind != "word" or (_wkt_type(value) or ("",))[0] != "GEOMETRYCOLLECTION":
+            self._fail(f"expected GEOMETRYCOLLECTION, got {value!r}", offset)
+        self.i += 1
+        if self.peek()[1].upper() in ("Z", "M", "ZM"):
+            self.i += 1
+        found: list[BaseGeometry] = []
+        self.nested(lambda: found.append(self._polygonal(f"{self.source}.geoms[{len(found)}]")))
+        self._end()
+        return found
+
+    def _srid(self) -> None:
+        if self.peek()[1].upper() == "SRID":
             self.i += 1
             self.take("=")
             if self.peek()[0] != "num":
                 self._fail(f"expected an SRID number, got {self.peek()[1]!r}", self.peek()[2])
             self.i += 1
             self.take(";")
-            kind, value, offset = self.peek()
+
+    def _end(self) -> None:
+        if self.peek()[0] != "end":
+            self._fail(f"expected end of input after the geometry, got {self.peek()[1]!r}", self.peek()[2])
+
+    def _polygonal(self, where: str) -> BaseGeometry:
+        """One POLYGON or MULTIPOLYGON; ``where`` names it in a GeometryTypeError."""
+        kind, value, offset = self.peek()
         if kind != "word" or not _wkt_type(value):
             self._fail(f"expected a geometry type such as POLYGON or MULTIPOLYGON, got {value!r}", offset)
         name, dims = _wkt_type(value)
         if name not in ("POLYGON", "MULTIPOLYGON"):
-            raise GeometryTypeError(f"{self.source}: expected a Polygon or MultiPolygon, got a {name} (WKT)")
+            raise GeometryTypeError(f"{where}: expected a Polygon or MultiPolygon, got a {name} (WKT)")
         self.i += 1
         if not dims and self.peek()[1].upper() in ("Z", "M", "ZM"):
             dims = self.peek()[1].upper()
@@ -127,12 +165,8 @@ class _WKTReader:
         width = {"": (2, 3), "Z": (3,), "M": (3,), "ZM": (4,)}[dims]
         ring = lambda: self.nested(lambda: self.coordinate(width, dims))  # noqa: E731
         if name == "POLYGON":
-            geom = polygon(self.nested(ring))
-        else:
-            geom = multipolygon([polygon(rings) for rings in self.nested(lambda: self.nested(ring))])
-        if self.peek()[0] != "end":
-            self._fail(f"expected end of input after the geometry, got {self.peek()[1]!r}", self.peek()[2])
-        return geom
+            return polygon(self.nested(ring))
+        return multipolygon([polygon(rings) for rings in self.nested(lambda: self.nested(ring))])
 
     def nested(self, item) -> list:
         """'EMPTY' -> [] or '(' item {',' item} ')' -> list of items (an array for coordinates)."""
