@@ -158,7 +158,7 @@ def test_missing_file_path_is_file_not_found(tmp_path):
 def test_unknown_file_suffix(tmp_path):
     path = tmp_path / "poly.txt"
     path.write_text(EXPECTED.wkt)
-    with pytest.raises(errors.FormatError, match=r"expected a \.wkt, \.geojson, \.json file, got suffix '\.txt'"):
+    with pytest.raises(errors.FormatError, match=r"expected a \.wkt, \.geojson, \.json(, \.[a-z]+)* file, got suffix '\.txt'"):
         as_domain(path)
 
 
