@@ -24,6 +24,14 @@ that do not know autoquad. Messages say what was expected, what was found and wh
     +-- FormatError                a file format cannot hold a mesh or a file cannot be read
     +-- DependencyError            an optional package is missing (also an ImportError); names
                                    the ``pip install autoquad[extra]`` that brings it
+
+Warnings (through :mod:`warnings`) when autoquad changed the input before meshing it:
+
+    AutoquadWarning (UserWarning)
+    +-- MergeWarning               near-duplicate vertices merged (autoquad.prepare, by default)
+    +-- RepairWarning              invalid input repaired (repair=True)
+    +-- SimplifyWarning            outline simplified (simplify=tol)
+    +-- SnapWarning                regions' borders snapped together (regions=True)
 """
 
 from __future__ import annotations
@@ -48,6 +56,11 @@ __all__ = [
     "AreaError",
     "FormatError",
     "DependencyError",
+    "AutoquadWarning",
+    "MergeWarning",
+    "RepairWarning",
+    "SimplifyWarning",
+    "SnapWarning",
 ]
 
 
@@ -139,3 +152,22 @@ class FormatError(AutoquadError):
 
 class DependencyError(AutoquadError, ImportError):
     """An optional package is missing; the message names the ``pip install`` that fixes it."""
+class AutoquadWarning(UserWarning):
+    """Root of the warnings autoquad gives: the input was changed before meshing."""
+
+
+class MergeWarning(AutoquadWarning):
+    """Near-duplicate vertices (or vertices nearly on an edge) were merged; says how many and where."""
+
+
+class RepairWarning(AutoquadWarning):
+    """Invalid input was repaired with shapely.make_valid; says how the area, parts and rings changed."""
+
+
+class SimplifyWarning(AutoquadWarning):
+    """The outline was simplified; says how the vertex count and the area changed."""
+
+
+class SnapWarning(AutoquadWarning):
+    """Vertices of a collection's regions were moved, or edges bent, to make their borders match;
+    says how many and the largest move."""

@@ -321,6 +321,7 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
         domain=domain.polygon,
         regions=None if regions is None else np.concatenate([np.repeat(regions[0], 4), np.repeat(regions[1], 3)]),
         region_names=region_names,
+        crs=domain.crs,
     )
     if regions is None or not len(mesh.interface_edges):
         return mesh
@@ -364,7 +365,8 @@ def manual(points, quads, domain=None) -> Mesh:
         raise OptionError(f"manual coarse quads: expected (C, 4) cells, got width {mesh.cells.shape[1]}")
     if domain is None:
         return mesh
-    return mesh.replace(domain=as_domain(domain).polygon)
+    domain = as_domain(domain)
+    return mesh.replace(domain=domain.polygon, crs=domain.crs)
 
 
 FRONTS = {"split": split, "pair": pair}

@@ -172,6 +172,7 @@ def lattice_mesh(mesh: Mesh, m, n, kind: str) -> Mesh:
         interface_regions=interface[1],
         interface_segment=interface[2],
         snapped=mesh.snapped,
+        crs=mesh.crs,
     )
 
 

@@ -7,18 +7,21 @@ Reading: every member of the collection is a region (:func:`autoquad.readers.rea
 the features of a FeatureCollection or vector layer, the members of a GeometryCollection or a
 list, the regions of a ``.poly`` file). A region is named by its feature id, else its ``name``
 property, else ``region-k`` (k its position); names must be distinct and hold no ``|``. Each
-region is validated alone (:func:`autoquad.geometry.as_domain`; errors name the region). Its
-``size`` property, if any, is its element size (:meth:`Partition.size`); ring and edge names of a
-region are not used (the outer tags are the rings of the union, ``outer``, ``hole-0``, ...).
+region is prepared and validated alone (:func:`autoquad.geometry.as_domain` with the input
+options: near-duplicates merged, ``repair``, ``crs``; errors name the region), then all are
+projected to one ``to_crs``. Its ``size`` property, if any, is its element size
+(:meth:`Partition.size`); ring and edge names of a region are not used (the outer tags are the
+rings of the union, ``outer``, ``hole-0``, ...).
 
 Borders are made to match (:mod:`autoquad.snap`): vertices of different regions closer than the
-tolerance merge, and a vertex closer than it to another region's edge is inserted into that edge
-(a T-junction becomes a node of both sides). The tolerance is ``snap`` (input units), else
-rounding (``REL_TOL`` times the extent of all regions, the distance validation already treats as
-one point). Regions changed by it are validated again; what moved is ``Partition.snapped`` and,
-when ``snap`` is given and something moved, a :class:`SnapWarning`. Regions whose interiors
-still overlap are refused (:class:`~autoquad.errors.OverlapError`, with the place and size), and
-so is a union that validation refuses (a sliver gap between regions asks for ``snap``).
+join distance merge, and a vertex closer than it to another region's edge is inserted into that
+edge (a T-junction becomes a node of both sides). The join distance is the merge distance of the
+input options (``tolerance`` x the extent of all regions, as each region's own near-duplicates
+are merged), or ``snap`` (input units) where larger. Regions changed by it are validated again;
+what moved is ``Partition.snapped`` and a :class:`~autoquad.errors.SnapWarning`. Regions whose
+interiors still overlap are refused (:class:`~autoquad.errors.OverlapError`, with the place and
+size), and so is a union that validation refuses (a sliver gap between regions asks for
+``snap``).
 
 The PSLG (planar straight line graph) is one for all regions: the distinct vertices, and every
 ring edge once, keyed by its two vertex ids. An edge one region runs is a boundary segment: it
@@ -43,20 +46,21 @@ from __future__ import annotations
 
 import copy
 import numbers
-import sys
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
 import triangle
 from shapely.geometry import MultiPolygon, Polygon
 
-from .errors import EmptyGeometryError, InputError, OptionError, OverlapError
+from .crs import project
+from .errors import EmptyGeometryError, InputError, OptionError, OverlapError, SnapWarning
 from .front import MARKER_OFFSET, _check_pslg, _refine_to_size, _subdivide, lattice_seeds
 from .geometry import REL_TOL, Domain, as_domain, validate
 from .mesh import Mesh
-from .messages import pt
+from .messages import caller_level, pt
+from .prepare import TOLERANCE, merge_distance
 from .pairing import match_triangles
 from .readers import Feature, read_collection
 from .sizing import size_at, size_function
@@ -66,10 +70,6 @@ __all__ = ["FRONTS", "Partition", "SnapWarning", "as_partition", "pair", "region
 
 CLEARANCE = 0.7
 """Lattice seeds closer than this many pitches to a border are dropped (as lattice_seeds does at the boundary)."""
-
-
-class SnapWarning(UserWarning):
-    """Snapping moved vertices or bent edges to make the regions' borders match."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -200,11 +200,26 @@ def _tolerance(snap) -> float | None:
     raise OptionError(f"snap: expected a distance >= 0 in input units (or None), got {snap!r}")
 
 
-def as_partition(obj, *, snap=None) -> Partition:
-    """The Partition of a polygon collection (see the module doc); a Partition is returned as it is."""
+def as_partition(
+    obj, *, snap=None, crs=None, to_crs=None, layer=None, tolerance: float = TOLERANCE, repair: bool = False,
+    simplify=None,
+) -> Partition:
+    """The Partition of a polygon collection (see the module doc); a Partition is returned as it is.
+
+    The input options are :func:`autoquad.geometry.as_domain`'s, applied to every region;
+    ``to_crs="utm"`` takes the zone of the centre of all regions. ``layer`` and ``simplify``
+    are refused (a drawing's layers are its regions; simplifying each region alone would pull
+    shared borders apart).
+    """
     if isinstance(obj, Partition):
         return obj
-    tolerance = _tolerance(snap)
+    if layer is not None or simplify is not None:
+        what = "layer" if layer is not None else "simplify"
+        raise OptionError(
+            f"{what}: expected None with regions=True (a drawing's layers are its regions; simplifying each "
+            f"region alone would pull shared borders apart), got {what}={layer if layer is not None else simplify!r}"
+        )
+    snap = _tolerance(snap)
     features = read_collection(obj)
     if not features:
         raise EmptyGeometryError("expected a collection of polygons (the regions), got an empty collection")
@@ -212,36 +227,54 @@ def as_partition(obj, *, snap=None) -> Partition:
     domains = []
     for feature, name in zip(features, names):
         try:
-            domains.append(as_domain(feature))
+            domains.append(as_domain(feature, crs=crs, tolerance=tolerance, repair=repair))
         except InputError as exc:
             raise _reworded(exc, f"region {name!r} ({feature.where or feature.source})") from None
-    partition = assemble(domains, names, tolerance)
-    if tolerance is not None and partition.snapped.moved:
-        warnings.warn(f"{len(names)} regions {partition.snapped}", SnapWarning, stacklevel=_caller_level())
+    domains = _projected(domains, names, to_crs)
+    xy = np.concatenate([shapely.get_coordinates(d.polygon) for d in domains])
+    bounds = np.r_[xy.min(axis=0), xy.max(axis=0)]
+    rounding = REL_TOL * max(float(np.ptp(xy, axis=0).max()), float(np.abs(xy).max()))
+    join = max(snap or 0.0, float(merge_distance(bounds, tolerance)), rounding)
+    partition = assemble(domains, names, join)
+    if partition.snapped.moved:
+        warnings.warn(f"{len(names)} regions {partition.snapped}", SnapWarning, stacklevel=caller_level())
     return partition
 
 
-def _caller_level() -> int:
-    """The warnings stacklevel of the first caller outside autoquad, seen from the function calling this."""
-    frame, level = sys._getframe(1), 1
-    while frame is not None and frame.f_globals.get("__name__", "").startswith("autoquad"):
-        frame, level = frame.f_back, level + 1
-    return level
+def _projected(domains: list[Domain], names, to_crs) -> list[Domain]:
+    """The regions in one CRS: ``to_crs`` if given (``"utm"``: the zone of their centre)."""
+    crss = {d.crs for d in domains}
+    if len(crss) > 1:
+        first = {c: n for n, c in zip(names, (d.crs for d in domains))}
+        raise OptionError(
+            f"regions: expected one CRS for all regions, got {len(crss)}: "
+            + ", ".join(f"{c} (region {n!r})" for c, n in first.items())
+        )
+    if to_crs is None:
+        return domains
+    source = crss.pop()
+    envelope = shapely.box(*shapely.total_bounds([d.polygon for d in domains]))
+    _, target = project(envelope, source, to_crs)
+    out = []
+    for domain, name in zip(domains, names):
+        try:
+            out.append(as_domain(domain, to_crs=target))
+        except InputError as exc:
+            raise _reworded(exc, f"region {name!r}") from None
+    return out
 
 
-def assemble(domains: list[Domain], names: tuple[str, ...], snap: float | None = None) -> Partition:
-    """Snap validated regions together and build their PSLG (see the module doc)."""
+def assemble(domains: list[Domain], names: tuple[str, ...], tolerance: float) -> Partition:
+    """Snap validated regions together within ``tolerance`` and build their PSLG (see the module doc)."""
     rings = [(r, part, coords) for r, d in enumerate(domains) for part, coords in d.rings()]
     xy = np.concatenate([c for _, _, c in rings])
     ring = np.repeat(np.arange(len(rings)), [len(c) for _, _, c in rings])
     owner = np.array([r for r, _, _ in rings])
-    extent = float(np.ptp(xy, axis=0).max())
-    tolerance = max(snap or 0.0, REL_TOL * extent)
     snapped_rings, snapped = snap_rings(xy, ring, owner, tolerance)
     domains = _revalidated(domains, names, rings, snapped_rings, tolerance)
     polygons = [d.polygon for d in domains]
     _check_overlaps(polygons, names, tolerance)
-    union = _union(polygons, tolerance)
+    union = _union(domains, tolerance)
 
     vertices, segments, sides = _segments(domains, names)
     boundary = sides[:, 1] < 0
@@ -273,7 +306,7 @@ def _revalidated(domains, names, rings, snapped_rings, tolerance) -> list[Domain
             polys.append(Polygon(shell, holes))
         properties = {k: v for k, v in domains[r].properties.items() if k not in ("ring_names", "edge_names")}
         try:
-            out[r] = validate(MultiPolygon(polys), properties)
+            out[r] = replace(validate(MultiPolygon(polys), properties), crs=domains[r].crs, changes=domains[r].changes)
         except InputError as exc:
             raise _reworded(
                 exc, f"region {names[r]!r} after snapping its borders within {tolerance:.3g}",
@@ -306,10 +339,10 @@ def _check_overlaps(polygons, names, tolerance: float) -> None:
     )
 
 
-def _union(polygons, tolerance: float) -> Domain:
-    union = shapely.union_all(polygons)
+def _union(domains: list[Domain], tolerance: float) -> Domain:
+    union = shapely.union_all([d.polygon for d in domains])
     try:
-        return validate(union)
+        return replace(validate(union), crs=domains[0].crs)
     except InputError as exc:
         raise _reworded(
             exc, "the union of the regions",

@@ -1,7 +1,8 @@
 """Reading polygon input: every accepted form split into features and parsed, never validated.
 
     read(obj)              -> [Feature]              any accepted input, every feature in it
-    read_geometry(obj)     -> (geometry, properties)  an input of exactly one feature, parsed
+    read_feature(obj)      -> Feature                an input of exactly one feature, parsed
+    read_geometry(obj)     -> (geometry, properties)  the same, as a pair
     read_features(inputs)  -> [Feature]              files and folders (batches), numbered over all
     read_collection(obj)   -> [Feature]              the members of a collection (regions): read(obj),
                                                      GeometryCollections and lists split too
@@ -27,7 +28,11 @@ Accepted, one module per source, chosen by the Python type or the file suffix:
                  a registered suffix
     vector       GeoPackage, Shapefile, FlatGeobuf, ... (optional pyogrio) .gpkg, .shp, .fgb, ...
     poly         Triangle's .poly PSLG: one feature per regional attribute .poly
+    drawings     DXF and SVG outlines through trimesh: a feature per DXF   .dxf, .svg
+                 layer, arcs to a chordal tolerance (optional networkx, ...)
     feature      a Feature reads as itself                                 Feature
+    frames       GeoDataFrame / GeoSeries rows: index label as id, the     geopandas types
+                 frame's CRS (geopandas imported only if one is passed)    (by name)
 
 A new reader is one module with ``read(obj, where) -> list[Feature]`` and one line below, e.g.
 ``register(poly.read, suffixes=(".poly",))`` (below) or ``register(frames.read,
@@ -42,13 +47,13 @@ import os
 import numpy as np
 from shapely.geometry.base import BaseGeometry
 
-from . import coordinates, feature, files, geojson, poly, shapes, text, vector, wkt
+from . import coordinates, drawings, feature, files, frames, geojson, poly, shapes, text, vector, wkt
 from .collection import read_collection
 from .feature import Feature
 from .files import read_features
-from .registry import read, read_geometry, register, suffixes
+from .registry import read, read_feature, read_geometry, register, suffixes
 
-__all__ = ["Feature", "read", "read_collection", "read_geometry", "read_features", "register", "suffixes"]
+__all__ = ["Feature", "read", "read_collection", "read_feature", "read_geometry", "read_features", "register", "suffixes"]
 
 register(shapes.read, types=(BaseGeometry,))
 register(shapes.read_wkb, types=(bytes, bytearray, memoryview))
@@ -58,8 +63,10 @@ register(geojson.read_interface, types=(geojson.GeoInterface,))
 register(text.read, types=(str,))
 register(wkt.read, types=(wkt.WKT,))
 register(feature.read, types=(Feature,))
+register(frames.read, types=frames.TYPES)
 register(files.read, types=(os.PathLike,))
 register(wkt.read_file, suffixes=(".wkt",))
 register(geojson.read_file, suffixes=(".geojson", ".json"))
 register(vector.read, suffixes=vector.SUFFIXES, requires=vector.REQUIRES)
 register(poly.read, suffixes=(".poly",))
+register(drawings.read, suffixes=drawings.SUFFIXES, requires=drawings.REQUIRES)
