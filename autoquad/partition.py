@@ -310,7 +310,8 @@ def _revalidated(domains, names, rings, snapped_rings, tolerance) -> list[Domain
         except InputError as exc:
             raise _reworded(
                 exc, f"region {names[r]!r} after snapping its borders within {tolerance:.3g}",
-                "; a smaller snap tolerance keeps it valid",
+                "; borders closer than the tolerance and details of a region finer than it do not go together: "
+                "a snap tolerance between the two keeps it valid",
             ) from None
     return out
 

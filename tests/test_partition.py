@@ -10,7 +10,8 @@ import shapely
 import autoquad
 from autoquad.check import element_areas
 from autoquad.errors import InputError, OptionError, OverlapError, SliverError
-from autoquad.partition import SnapWarning, as_partition
+from autoquad.errors import SnapWarning
+from autoquad.partition import as_partition
 from autoquad.smooth import smooth
 from partitions import boroughs, collection, jittered, parcels, south_america, voronoi
 
@@ -150,19 +151,21 @@ def test_borders_that_nearly_match_need_snap_and_what_moved_is_reported():
     assert mesh.domain.area == pytest.approx(1.0, abs=1e-5)
 
 
-def test_gaps_of_rounding_size_close_by_themselves_larger_ones_with_snap_and_overlaps_are_refused_where_they_are():
+def test_gaps_within_the_merge_distance_close_by_default_larger_ones_with_snap_and_overlaps_are_refused_where_they_are():
     left = shapely.box(0, 0, 1, 1)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # rounding is not snapping: no warning
-        mesh = autoquad.mesh([left, shapely.box(1 + 1e-13, 0, 2, 1)], regions=True)
+    with pytest.warns(SnapWarning, match=r"snapped within 2e-08: 2 vertices moved .* largest move 1e-09"):
+        mesh = autoquad.mesh([left, shapely.box(1 + 1e-9, 0, 2, 1)], regions=True)  # tolerance 1e-8 x extent 2
     assert mesh.interface_names == ("region-0|region-1",) and mesh.snapped.merged == 2
-    right = shapely.box(1 + 1e-9, 0, 2, 1)
+    right = shapely.box(1 + 1e-6, 0, 2, 1)
     apart = autoquad.mesh([left, right], regions=True)
-    assert apart.interface_names == () and apart.ring_names == ("outer", "outer")
+    assert apart.interface_names == () and apart.ring_names == ("outer", "outer") and apart.snapped.moved == 0
     with pytest.warns(SnapWarning, match="2 vertices moved"):
-        mesh = autoquad.mesh([left, right], regions=True, snap=1e-6)
+        mesh = autoquad.mesh([left, right], regions=True, snap=1e-5)
     assert mesh.interface_names == ("region-0|region-1",) and mesh.ring_names == ("outer",)
-    assert mesh.snapped.largest == pytest.approx(1e-9, rel=1e-3)
+    assert mesh.snapped.largest == pytest.approx(1e-6, rel=1e-3) and mesh.snapped.tolerance == 1e-5
+    with pytest.warns(SnapWarning, match=r"within 2e-12: 2 vertices"):  # tolerance=0: rounding only
+        mesh = autoquad.mesh([left, shapely.box(1 + 1e-13, 0, 2, 1)], regions=True, tolerance=0)
+    assert mesh.interface_names == ("region-0|region-1",)
     overlapping = shapely.box(0.99, 0.2, 2, 0.8)
     with pytest.raises(OverlapError, match=r"'region-0' and 'region-1'.*area of 0\.006 \(about 0\.00984 wide\) around \(0\.99") as caught:
         autoquad.mesh([left, overlapping], regions=True, snap=1e-6)
@@ -296,13 +299,13 @@ def test_the_command_line_meshes_a_collection_as_regions(tmp_path, capsys):
     import autoquad.io
 
     source = tmp_path / "cells.geojson"
-    source.write_text(json.dumps(collection(jittered(voronoi(6, seed=9), 1e-8), [f"c{k}" for k in range(6)])))
+    source.write_text(json.dumps(collection(jittered(voronoi(6, seed=9), 1e-6), [f"c{k}" for k in range(6)])))
     assert main(["mesh", str(source), "-o", str(tmp_path / "one.msh")]) == 2
     assert "regions=True" in capsys.readouterr().err
     assert main(["mesh", str(source), "--regions", "-o", str(tmp_path / "m.msh")]) == 2
     assert "OverlapError" in capsys.readouterr().err
-    assert main(["mesh", str(source), "--regions", "--snap", "1e-6", "--kind", "quad8", "-o", str(tmp_path / "m.msh")]) == 0
-    out = capsys.readouterr().out
-    assert "6 regions" in out and "snapped within 1e-06" in out
+    assert main(["mesh", str(source), "--regions", "--snap", "1e-5", "--kind", "quad8", "-o", str(tmp_path / "m.msh")]) == 0
+    captured = capsys.readouterr()
+    assert "6 regions" in captured.out and "SnapWarning: 6 regions snapped within 1e-05" in captured.err
     back = autoquad.io.read(tmp_path / "m.msh")
     assert back.region_names == tuple(f"c{k}" for k in range(6)) and len(back.interface_names) > 0
