@@ -203,7 +203,7 @@ def mesh(
                ``size`` property is its element size (``size=`` for the others). The input
                options apply to every region (``to_crs="utm"``: the zone of their union's centre)
     snap       with ``regions``: join borders that nearly match, within this distance (input
-               units; default tolerance x the extent of all regions); what moved is a
+               units; default tolerance x the extent of the smallest region); what moved is a
                ``SnapWarning`` and ``mesh.snapped``
     """
     return plan(

@@ -15,9 +15,9 @@ rings of the union, ``outer``, ``hole-0``, ...).
 
 Borders are made to match (:mod:`autoquad.snap`): vertices of different regions closer than the
 join distance merge, and a vertex closer than it to another region's edge is inserted into that
-edge (a T-junction becomes a node of both sides). The join distance is the merge distance of the
-input options (``tolerance`` x the extent of all regions, as each region's own near-duplicates
-are merged), or ``snap`` (input units) where larger. Regions changed by it are validated again;
+edge (a T-junction becomes a node of both sides). The join distance is the smallest merge
+distance of the regions (``tolerance`` x a region's extent, as each region's own near-duplicates
+are merged: no detail a region keeps is joined away), or ``snap`` (input units) where larger. Regions changed by it are validated again;
 what moved is ``Partition.snapped`` and a :class:`~autoquad.errors.SnapWarning`. Regions whose
 interiors still overlap are refused (:class:`~autoquad.errors.OverlapError`, with the place and
 size), and so is a union that validation refuses (a sliver gap between regions asks for
@@ -57,12 +57,12 @@ from shapely.geometry import MultiPolygon, Polygon
 from .crs import project
 from .errors import EmptyGeometryError, InputError, OptionError, OverlapError, SnapWarning
 from .front import MARKER_OFFSET, _check_pslg, _refine_to_size, _subdivide, lattice_seeds
-from .geometry import REL_TOL, Domain, as_domain, validate
+from .geometry import MAX_COORDINATE, REL_TOL, Domain, as_domain, validate
 from .mesh import Mesh
 from .messages import caller_level, pt
 from .prepare import TOLERANCE, merge_distance
 from .pairing import match_triangles
-from .readers import Feature, read_collection
+from .readers import Feature, read_collection, read_feature
 from .sizing import size_at, size_function
 from .snap import Snapped, snap_rings
 
@@ -224,21 +224,51 @@ def as_partition(
     if not features:
         raise EmptyGeometryError("expected a collection of polygons (the regions), got an empty collection")
     names = region_names(features)
-    domains = []
-    for feature, name in zip(features, names):
-        try:
-            domains.append(as_domain(feature, crs=crs, tolerance=tolerance, repair=repair))
-        except InputError as exc:
-            raise _reworded(exc, f"region {name!r} ({feature.where or feature.source})") from None
-    domains = _projected(domains, names, to_crs)
-    xy = np.concatenate([shapely.get_coordinates(d.polygon) for d in domains])
-    bounds = np.r_[xy.min(axis=0), xy.max(axis=0)]
-    rounding = REL_TOL * max(float(np.ptp(xy, axis=0).max()), float(np.abs(xy).max()))
-    join = max(snap or 0.0, float(merge_distance(bounds, tolerance)), rounding)
+    domains = _projected(_domains(features, names, crs, tolerance, repair), names, to_crs)
+    bounds = shapely.bounds([d.polygon for d in domains])  # (R, 4)
+    rounding = REL_TOL * max(float((bounds[:, 2:] - bounds[:, :2]).max()), float(np.abs(bounds).max()))
+    join = max(snap or 0.0, float(merge_distance(bounds, tolerance).min()), rounding)
     partition = assemble(domains, names, join)
     if partition.snapped.moved:
         warnings.warn(f"{len(names)} regions {partition.snapped}", SnapWarning, stacklevel=caller_level())
     return partition
+
+
+def _domains(features, names, crs, tolerance: float, repair: bool) -> list[Domain]:
+    """Every region prepared and validated by :func:`autoquad.geometry.as_domain`, errors naming it.
+
+    A vectorised screen first finds the regions that preparing leaves as they are and validation
+    accepts (GEOS-valid Polygons and MultiPolygons, 2D, finite coordinates below MAX_COORDINATE,
+    no ring or edge names, and a minimum clearance at least their merge distance and validation's
+    sliver distance, so no vertex is near another vertex or edge); those are built without the
+    per-region checks (``check=False``), which cost about a millisecond each. The others go
+    through ``as_domain`` with the input options.
+    """
+    parsed = []
+    for feature, name in zip(features, names):
+        try:
+            parsed.append(read_feature(feature))
+        except InputError as exc:
+            raise _reworded(exc, f"region {name!r} ({feature.where or feature.source})") from None
+    geoms = np.empty(len(parsed), dtype=object)
+    geoms[:] = [f.geometry for f in parsed]
+    bounds = shapely.bounds(geoms)
+    with np.errstate(invalid="ignore"):
+        sized = np.isfinite(bounds).all(axis=1) & (np.abs(bounds) <= MAX_COORDINATE).all(axis=1)
+        sliver = REL_TOL * np.maximum((bounds[:, 2:] - bounds[:, :2]).max(axis=1), np.abs(bounds).max(axis=1))
+        clean = sized & np.isin(shapely.get_type_id(geoms), (3, 6)) & ~shapely.has_z(geoms)
+        clean &= np.array([not ({"ring_names", "edge_names"} & set(f.properties)) for f in parsed])
+        clean[clean] &= shapely.is_valid(geoms[clean])
+        clean[clean] &= shapely.minimum_clearance(geoms[clean]) >= np.maximum(
+            merge_distance(bounds[clean], tolerance), sliver[clean])
+    out = []
+    for feature, name, quick in zip(parsed, names, clean):
+        try:
+            out.append(as_domain(feature, crs=crs, check=False) if quick else
+                       as_domain(feature, crs=crs, tolerance=tolerance, repair=repair))
+        except InputError as exc:
+            raise _reworded(exc, f"region {name!r} ({feature.where or feature.source})") from None
+    return out
 
 
 def _projected(domains: list[Domain], names, to_crs) -> list[Domain]:
@@ -341,7 +371,7 @@ def _check_overlaps(polygons, names, tolerance: float) -> None:
 
 
 def _union(domains: list[Domain], tolerance: float) -> Domain:
-    union = shapely.union_all([d.polygon for d in domains])
+    union = shapely.coverage_union_all([d.polygon for d in domains])  # borders match exactly by now
     try:
         return replace(validate(union), crs=domains[0].crs)
     except InputError as exc:
@@ -419,7 +449,7 @@ def _on_rings(union: Domain, ends: np.ndarray, tolerance: float):
 
 def _part_of(parts: np.ndarray, xy: np.ndarray, tolerance: float) -> np.ndarray:
     """(P,) the part of the union holding each position (P, 2)."""
-    index, part = shapely.STRtree(parts).query(shapely.points(xy), predicate="dwithin", distance=tolerance)
+    part, index = shapely.STRtree(shapely.points(xy)).query(parts, predicate="dwithin", distance=tolerance)
     out = np.full(len(xy), -1, dtype=np.int64)
     out[index] = part
     return out
@@ -513,7 +543,11 @@ def triangulate(partition: Partition, min_angle: float = 30.0, max_area: float |
 def _rows(table: np.ndarray, queries: np.ndarray) -> np.ndarray:
     """Index (Q,) of each row of ``queries`` (Q, 3) in ``table`` (T, 3), as sets of node ids."""
     both = np.sort(np.concatenate([table, queries]), axis=1)
-    _, inverse = np.unique(both, axis=0, return_inverse=True)
+    n = np.int64(both.max() + 1 if both.size else 1)
+    if n < 2**21:  # n**3 fits in int64: one key per row
+        _, inverse = np.unique((both[:, 0] * n + both[:, 1]) * n + both[:, 2], return_inverse=True)
+    else:
+        _, inverse = np.unique(both, axis=0, return_inverse=True)
     inverse = inverse.ravel()
     position = np.empty(int(inverse.max()) + 1 if len(inverse) else 0, dtype=np.int64)
     position[inverse[: len(table)]] = np.arange(len(table))

@@ -9,7 +9,8 @@ each vertex and ``region`` (G,) the region of each ring. Two vectorised steps:
    the connected components of the within-tolerance graph) move to one position, that of the
    first vertex of their cluster; identical positions are one vertex in any case;
 2. T-junctions: a vertex within ``tolerance`` of an edge of another region's ring, not at one of
-   its ends, is inserted into that edge, so that it becomes a node of both sides; the edge bends
+   its ends nor anywhere else on that ring, is inserted into that edge, so that it becomes a node
+   of both sides; the edge bends
    to pass through it and the vertex stays. A vertex exactly on an edge of another ring of its own
    region (a hole touching its shell inside an edge) is inserted too::
 
@@ -101,7 +102,9 @@ def snap_rings(xy: np.ndarray, ring: np.ndarray, region: np.ndarray, tolerance: 
     other = owner[vertex] != owner[edge]
     own = ~other & (ring[vertex] != ring[edge]) & off_ends
     own[own] = shapely.intersects(points[vertex[own]], lines[k[own]])
-    take = off_ends & (other | own)
+    present = ring.astype(np.int64) * n + cluster  # a ring never takes a point it already has
+    already = np.isin(ring[edge].astype(np.int64) * n + cluster[vertex], present)
+    take = off_ends & (other | own) & ~already
     vertex, edge = vertex[take], edge[take]
     vec = b[edge] - a[edge]
     t = ((snapped[vertex] - a[edge]) * vec).sum(axis=1) / (vec * vec).sum(axis=1)

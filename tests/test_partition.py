@@ -9,8 +9,7 @@ import shapely
 
 import autoquad
 from autoquad.check import element_areas
-from autoquad.errors import InputError, OptionError, OverlapError, SliverError
-from autoquad.errors import SnapWarning
+from autoquad.errors import InputError, OptionError, OverlapError, SnapWarning
 from autoquad.partition import as_partition
 from autoquad.smooth import smooth
 from partitions import boroughs, collection, jittered, parcels, south_america, voronoi
@@ -153,8 +152,8 @@ def test_borders_that_nearly_match_need_snap_and_what_moved_is_reported():
 
 def test_gaps_within_the_merge_distance_close_by_default_larger_ones_with_snap_and_overlaps_are_refused_where_they_are():
     left = shapely.box(0, 0, 1, 1)
-    with pytest.warns(SnapWarning, match=r"snapped within 2e-08: 2 vertices moved .* largest move 1e-09"):
-        mesh = autoquad.mesh([left, shapely.box(1 + 1e-9, 0, 2, 1)], regions=True)  # tolerance 1e-8 x extent 2
+    with pytest.warns(SnapWarning, match=r"snapped within 1e-08: 2 vertices moved .* largest move 1e-09"):
+        mesh = autoquad.mesh([left, shapely.box(1 + 1e-9, 0, 2, 1)], regions=True)  # tolerance 1e-8 x extent 1
     assert mesh.interface_names == ("region-0|region-1",) and mesh.snapped.merged == 2
     right = shapely.box(1 + 1e-6, 0, 2, 1)
     apart = autoquad.mesh([left, right], regions=True)
@@ -309,3 +308,30 @@ def test_the_command_line_meshes_a_collection_as_regions(tmp_path, capsys):
     assert "6 regions" in captured.out and "SnapWarning: 6 regions snapped within 1e-05" in captured.err
     back = autoquad.io.read(tmp_path / "m.msh")
     assert back.region_names == tuple(f"c{k}" for k in range(6)) and len(back.interface_names) > 0
+
+
+def test_input_options_apply_to_every_region():
+    from autoquad.errors import RepairWarning
+
+    bowtie = shapely.Polygon([(1, 0), (2, 1), (2, 0), (1, 1)])
+    with pytest.raises(InputError, match="region 'region-1'.*repair=True"):
+        autoquad.mesh([shapely.box(0, 0, 1, 1), bowtie], regions=True)
+    with pytest.warns(RepairWarning):
+        mesh = autoquad.mesh([shapely.box(0, 0, 1, 1), bowtie], regions=True, repair=True)
+    assert mesh.interface_names == ("region-0|region-1",) and mesh.domain.area == pytest.approx(1.5)
+    for option in ({"simplify": 0.1}, {"layer": "walls"}):
+        with pytest.raises(OptionError, match="expected None with regions=True"):
+            autoquad.mesh(parcels(), regions=True, **option)
+
+
+def test_regions_share_one_crs_and_to_crs_utm_takes_the_zone_of_their_centre():
+    pytest.importorskip("pyproj")
+    mesh = autoquad.mesh(south_america(), regions=True, crs="EPSG:4326", to_crs="utm", front="split")
+    assert mesh.crs == "EPSG:32721"  # the zone (21 S) of the centre of all regions, 58.1 W 21.6 S
+    assert len(mesh.region_names) == 13 and mesh.domain.area > 1e13  # square metres
+    left, right = collection(parcels()[:1]), collection(parcels()[1:2])
+    for data, code in ((left, "EPSG:3857"), (right, "EPSG:32632")):
+        data["crs"] = {"type": "name", "properties": {"name": f"urn:ogc:def:crs:{code.replace(':', '::')}"}}
+    with pytest.raises(OptionError, match="expected one CRS for all regions, got 2"):
+        autoquad.mesh([left, right], regions=True)
+    assert autoquad.mesh([left, right], regions=True, crs="EPSG:3857").crs == "EPSG:3857"
