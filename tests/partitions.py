@@ -6,8 +6,9 @@
 - ``boroughs``: New York's boroughs (data/nybb.geojson) near the Bronx, Manhattan and Queens,
   cut by a grid and simplified (GEOS coverage simplification keeps shared borders shared):
   real coastlines, land borders and grid lines, MultiPolygons;
-- ``south_america``: the 13 countries of South America (data/countries.geojson), which share
-  their borders vertex for vertex;
+- ``continent``: the countries of one continent (data/countries.geojson): South America's 13
+  share their borders vertex for vertex, Africa's 51 only nearly (vertices 1e-13 degrees off the
+  neighbour's border, near-duplicates in Somalia);
 - ``jittered``: a partition with every region's vertices moved independently by up to ``amount``
   (borders that nearly match: gaps and overlaps of that size).
 """
@@ -74,17 +75,25 @@ def boroughs(n: int = 3, tolerance: float = 400.0) -> dict:
     return collection(simple, names)
 
 
-def south_america() -> dict:
+def continent(name: str) -> dict:
     data = json.loads((DATA / "countries.geojson").read_text())
-    return {"type": "FeatureCollection",
-            "features": [f for f in data["features"] if f["properties"]["continent"] == "South America"]}
+    return {"type": "FeatureCollection", "features": [f for f in data["features"] if f["properties"]["continent"] == name]}
+
+
+def south_america() -> dict:
+    return continent("South America")
 
 
 def jittered(polygons, amount: float, seed: int = 5) -> list:
-    """Every polygon's shell vertices moved independently by up to ``amount`` in x and y."""
+    """Every polygon's vertices moved independently by up to ``amount`` in x and y."""
     rng = np.random.default_rng(seed)
-    out = []
-    for poly in polygons:
-        xy = np.asarray(poly.exterior.coords)[:-1]
-        out.append(shapely.Polygon(xy + rng.uniform(-amount, amount, xy.shape)))
-    return out
+
+    def ring(r):
+        xy = np.asarray(r.coords)[:-1]
+        return xy + rng.uniform(-amount, amount, xy.shape)
+
+    def polygon(p):
+        return shapely.Polygon(ring(p.exterior), [ring(h) for h in p.interiors])
+
+    return [shapely.MultiPolygon([polygon(p) for p in shapely.get_parts(g)]) if g.geom_type == "MultiPolygon"
+            else polygon(g) for g in polygons]

@@ -8,11 +8,12 @@ import pytest
 import shapely
 
 import autoquad
+from autoquad.boundary import interface_pairs
 from autoquad.check import element_areas
 from autoquad.errors import InputError, OptionError, OverlapError, SnapWarning
 from autoquad.partition import as_partition
 from autoquad.smooth import smooth
-from partitions import boroughs, collection, jittered, parcels, south_america, voronoi
+from partitions import boroughs, collection, continent, jittered, parcels, south_america, voronoi
 
 PARTITIONS = {
     "voronoi": lambda: voronoi(20),
@@ -35,14 +36,12 @@ def assert_regions_are_the_input(mesh, polygons, rtol=1e-9):
     area = element_areas(mesh.points, mesh.corners)
     per_region = np.bincount(mesh.regions, weights=area, minlength=len(polygons))
     assert per_region == pytest.approx([p.area for p in polygons], rel=rtol)
-    boundaries = [p.boundary for p in polygons]
-    for name in mesh.interface_names:
-        a, b = (mesh.region_names.index(n) for n in name.split("|"))
-        edges = mesh.points[mesh.boundary(name).edges[:, :2]]
-        length = np.linalg.norm(edges[:, 1] - edges[:, 0], axis=1).sum()
-        assert length == pytest.approx(shapely.intersection(boundaries[a], boundaries[b]).length, rel=1e-9)
-        assert (mesh.regions[mesh.boundary(name).cells] == a).all()
-        assert (mesh.regions[mesh.boundary(name).other_cells] == b).all()
+    pairs, which = interface_pairs(mesh)  # check() has verified each edge lies between its two regions
+    ends = mesh.points[mesh.interface_edges]
+    length = np.bincount(which, weights=np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1), minlength=len(pairs))
+    boundaries = np.array([p.boundary for p in polygons])
+    shared = shapely.length(shapely.intersection(boundaries[pairs[:, 0]], boundaries[pairs[:, 1]]))
+    assert length == pytest.approx(shared, rel=1e-9)
 
 
 @pytest.mark.parametrize("front", ["pair", "split"])
@@ -169,6 +168,36 @@ def test_gaps_within_the_merge_distance_close_by_default_larger_ones_with_snap_a
     with pytest.raises(OverlapError, match=r"'region-0' and 'region-1'.*area of 0\.006 \(about 0\.00984 wide\) around \(0\.99") as caught:
         autoquad.mesh([left, overlapping], regions=True, snap=1e-6)
     assert 0.99 < caught.value.point[0] < 1.0 and 0.2 < caught.value.point[1] < 0.8
+
+
+def test_africa_shares_its_borders_only_nearly_and_is_joined_by_default():
+    from autoquad.errors import MergeWarning
+
+    data = continent("Africa")
+    with pytest.warns(SnapWarning, match="51 regions snapped") as caught:
+        mesh = autoquad.mesh(data, regions=True, front="split")
+    assert any(issubclass(w.category, MergeWarning) for w in caught)  # near-duplicates inside Somalia, ...
+    report = mesh.snapped
+    assert report.merged == 1 and report.bent == 2 and 0 < report.largest < 1e-12
+    assert "SOM" in mesh.region_names and "LSO" in mesh.region_names and "ZAF|LSO" in mesh.interface_names
+    area = np.bincount(mesh.regions, weights=element_areas(mesh.points, mesh.corners))
+    assert area == pytest.approx([p.area for p in region_polygons(data)], rel=1e-12)
+    # against the regions as prepared: Sudan's zero-width spikes along its neighbours removed
+    with pytest.warns(SnapWarning):
+        prepared = [d.polygon for d in as_partition(data).regions]
+    assert_regions_are_the_input(mesh, prepared)
+
+
+def test_real_borders_pulled_apart_are_joined_by_snap():
+    data = boroughs()
+    names = [f["id"] for f in data["features"]]
+    moved = jittered([shapely.geometry.shape(f["geometry"]) for f in data["features"]], 0.01)  # feet
+    with pytest.raises(OverlapError):
+        autoquad.mesh(collection(moved, names), regions=True)
+    with pytest.warns(SnapWarning, match=r"16 regions snapped within 0\.1: \d+ vertices moved"):
+        mesh = autoquad.mesh(collection(moved, names), "quad8", regions=True, snap=0.1)
+    assert mesh.interface_names == autoquad.mesh(data, regions=True).interface_names
+    assert 0.005 < mesh.snapped.largest < 0.03
 
 
 def test_a_region_in_another_regions_hole_shares_the_hole_ring():
