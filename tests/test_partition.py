@@ -364,3 +364,11 @@ def test_regions_share_one_crs_and_to_crs_utm_takes_the_zone_of_their_centre():
     with pytest.raises(OptionError, match="expected one CRS for all regions, got 2"):
         autoquad.mesh([left, right], regions=True)
     assert autoquad.mesh([left, right], regions=True, crs="EPSG:3857").crs == "EPSG:3857"
+
+
+def test_a_geodataframe_reads_as_regions_with_its_crs():
+    geopandas = pytest.importorskip("geopandas")
+    frame = geopandas.GeoDataFrame(geometry=parcels(), index=[f"p{k}" for k in range(5)], crs="EPSG:3857")
+    mesh = autoquad.mesh(frame, regions=True, front="split")
+    assert mesh.region_names == tuple(f"p{k}" for k in range(5)) and mesh.crs == "EPSG:3857"
+    assert_regions_are_the_input(mesh, parcels())
