@@ -28,10 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
-
+from .graph import components
 from .messages import pt
 
 __all__ = ["Snapped", "snap_rings"]
@@ -81,11 +78,9 @@ def snap_rings(xy: np.ndarray, ring: np.ndarray, region: np.ndarray, tolerance: 
     after[first + count - 1] = first
 
     # 1. merge near vertices of different regions (identical positions always)
-    pairs = cKDTree(xy).query_pairs(tolerance, output_type="ndarray").reshape(-1, 2)
-    i, j = pairs[:, 0], pairs[:, 1]
-    pairs = pairs[(owner[i] != owner[j]) | (xy[i] == xy[j]).all(axis=1)]
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, cluster = connected_components(graph, directed=False)
+    i, j = shapely.STRtree(shapely.points(xy)).query(shapely.points(xy), predicate="dwithin", distance=tolerance)
+    near = (i < j) & ((owner[i] != owner[j]) | (xy[i] == xy[j]).all(axis=1))
+    _, cluster = components(n, i[near], j[near])
     lead = np.full(cluster.max() + 1 if n else 0, n, dtype=np.int64)
     np.minimum.at(lead, cluster, np.arange(n))
     snapped = xy[lead[cluster]]
