@@ -499,6 +499,9 @@ def lattice_proof(mesh: Mesh, domain, tol: float, rtol: float, slack: float = 0.
     4. The areas add up to the domain's; the boundary edges lie on it, as long as it; along each
        coarse boundary edge the nodes advance strictly (so no node lies inside another boundary
        edge: the coarse mesh has none, and its boundary edges meet only at their corners).
+    5. Regions: each element has its coarse quad's region (the coarse quads, with those regions,
+       passed the region checks in 1) and the interface edges are the element edges along the
+       coarse interface edges (:func:`_interfaces_follow`).
 
     Conforming elements, all counter-clockwise, whose boundary edges trace the domain's
     boundary once, cover every point of the domain exactly once (the winding-number argument),
@@ -514,11 +517,13 @@ def lattice_proof(mesh: Mesh, domain, tol: float, rtol: float, slack: float = 0.
     if int((m * n).sum()) != mesh.n_cells or quads.min() < 0 or min(m.min(), n.min()) < 1:
         return False
     n_corners = int(quads.max()) + 1
+    starts = np.cumsum(m * n) - m * n
     try:
         coarse = Mesh(
             mesh.points[:n_corners], quads, "quad4", boundary_edges=record.boundary_edges,
             boundary_ring=record.boundary_ring, boundary_segment=record.boundary_segment,
             ring_names=mesh.ring_names, domain=mesh.domain,
+            regions=mesh.regions[starts], region_names=mesh.region_names,
         )
         _full_check(coarse, domain, tol, rtol, slack)
     except AutoquadError:
@@ -539,7 +544,6 @@ def lattice_proof(mesh: Mesh, domain, tol: float, rtol: float, slack: float = 0.
     sides = _SideStore(table, steps)
     used = np.zeros(mesh.n_points, dtype=bool)
     total_area = 0.0
-    starts = np.cumsum(m * n) - m * n
     groups, group_of = np.unique(np.stack([m, n], axis=1), axis=0, return_inverse=True)
     for g, (mu, nv) in enumerate(groups.tolist()):
         qs = np.flatnonzero(group_of.ravel() == g)
@@ -572,15 +576,31 @@ def lattice_proof(mesh: Mesh, domain, tol: float, rtol: float, slack: float = 0.
         np.sort(boundary[:, 0] * n_nodes + boundary[:, 1]), np.sort(given[:, 0] * n_nodes + given[:, 1])
     ):
         return False
-    if not sides.boundary_advances(mesh.points):
+    if not sides.boundary_advances(mesh.points) or not _interfaces_follow(mesh, coarse, sides, m * n, p):
         return False
     try:
         _check_area(total_area, domain, tol, rtol, slack)
         _check_cover(mesh, domain, tol, rtol, slack)
-        _check_regions(mesh, tol)  # cheap for one region; sorts the edges where there are more
     except AutoquadError:
         return False
     return True
+
+
+def _interfaces_follow(mesh: Mesh, coarse: Mesh, sides, per_quad: np.ndarray, p: int) -> bool:
+    """Every element has its coarse quad's region (the coarse quads passed the region checks),
+    and the interface edges are exactly the element edges along the coarse interface edges, each
+    with its coarse edge's regions and direction: so the fine regions pass them too."""
+    if not np.array_equal(mesh.regions, np.repeat(coarse.regions, per_quad)):
+        return False
+    table, ends = coarse.edge_table, coarse.interface_edges
+    n = np.int64(coarse.n_points)
+    edge = np.searchsorted(table.edges[:, 0] * n + table.edges[:, 1], ends.min(axis=1) * n + ends.max(axis=1))
+    pieces = sides.steps[edge] // p
+    want = np.concatenate([sides.along(edge, ends[:, 0] < ends[:, 1], p), np.repeat(coarse.interface_regions, pieces, axis=0)], axis=1)
+    given = np.concatenate([mesh.interface_edges, mesh.interface_regions], axis=1)
+    if len(want) != len(given):
+        return False
+    return bool(np.array_equal(want[np.lexsort(want.T[::-1])], given[np.lexsort(given.T[::-1])]))
 
 
 class Places:
@@ -687,15 +707,20 @@ class _SideStore:
     def boundary_edges(self, table, p: int) -> np.ndarray:
         """(B, 2) element corner edges along the coarse boundary edges, domain on the left."""
         edge = np.flatnonzero(table.counts == 1)
+        owner_cell, owner_local = np.nonzero(table.counts[table.cell_edges] == 1)
+        forward = np.zeros(len(table.edges), dtype=bool)
+        forward[table.cell_edges[owner_cell, owner_local]] = table.forward[owner_cell, owner_local]
+        return self.along(edge, forward[edge], p)
+
+    def along(self, edge: np.ndarray, forward: np.ndarray, p: int) -> np.ndarray:
+        """(F, 2) element corner edges along the coarse edges ``edge`` (E,), each run from its lower
+        corner to its higher one where ``forward`` (E,), else backwards."""
         pieces = self.steps[edge] // p
         which = np.repeat(np.arange(len(edge)), pieces)
         rank = np.arange(len(which)) - np.repeat(np.cumsum(pieces) - pieces, pieces)
         start = self.offset[edge][which] + rank * p
         lo, hi = self.first[start], self.first[start + p]
-        owner_cell, owner_local = np.nonzero(table.counts[table.cell_edges] == 1)
-        forward = np.zeros(len(table.edges), dtype=bool)
-        forward[table.cell_edges[owner_cell, owner_local]] = table.forward[owner_cell, owner_local]
-        fwd = forward[edge][which]
+        fwd = forward[which]
         return np.stack([np.where(fwd, lo, hi), np.where(fwd, hi, lo)], axis=1)
 
 

@@ -372,3 +372,31 @@ def test_a_geodataframe_reads_as_regions_with_its_crs():
     mesh = autoquad.mesh(frame, regions=True, front="split")
     assert mesh.region_names == tuple(f"p{k}" for k in range(5)) and mesh.crs == "EPSG:3857"
     assert_regions_are_the_input(mesh, parcels())
+
+
+def test_region_meshes_are_proved_through_the_lattice_and_broken_interfaces_are_refused():
+    from autoquad.check import _position_tolerance, lattice_proof
+    from autoquad.errors import ConformityError
+
+    def proved(m):
+        return lattice_proof(m, m.domain, _position_tolerance(m), 1e-9)
+
+    mesh = autoquad.mesh(voronoi(12, seed=6), "quad9", divisions=3, regions=True, check=False)
+    assert proved(mesh)
+    autoquad.check(mesh, full=True)
+    inner = int(np.flatnonzero(~np.isin(mesh.corners, mesh.boundary_edges).any(axis=1))[0])
+    other = np.where(np.arange(mesh.n_cells) == inner, (mesh.regions + 1) % len(mesh.region_names), mesh.regions)
+    tags = dict(interface_edges=mesh.interface_edges, interface_regions=mesh.interface_regions, lattice=mesh.lattice)
+    relabelled = mesh.replace(regions=other, lattice=mesh.lattice)  # interfaces derived again: valid, not the lattice's
+    assert not proved(relabelled)
+    autoquad.check(relabelled)
+    stale = mesh.replace(regions=other, **tags)  # the old interfaces kept: wrong
+    lost = mesh.replace(interface_edges=mesh.interface_edges[1:], interface_regions=mesh.interface_regions[1:],
+                        lattice=mesh.lattice)
+    wrong = mesh.interface_regions.copy()
+    wrong[0] = [wrong[0, 0], (wrong[0, 1] + 1) % len(mesh.region_names) or 1]
+    mistagged = mesh.replace(interface_edges=mesh.interface_edges, interface_regions=wrong, lattice=mesh.lattice)
+    for broken in (stale, lost, mistagged):
+        assert not proved(broken)
+        with pytest.raises(ConformityError):
+            autoquad.check(broken)
