@@ -18,6 +18,8 @@ from .elements import element
 from .lattice import lattice_mesh, lattice_size
 from .limits import default_max_elements, mesh_bytes, refuse_pieces
 from .mesh import Mesh
+from .partition import FRONTS as REGION_FRONTS
+from .partition import Partition, as_partition
 from .refine import align, division_counts
 from .sizing import chord_counts, coarse_spacing
 from .smooth import smooth as smooth_mesh
@@ -36,18 +38,33 @@ def coarse_mesh(
     *,
     spacing=None,
     smooth: bool = False,
+    regions: bool = False,
+    snap: float | None = None,
 ) -> Mesh:
     """The coarse all-quad decomposition of ``geometry`` made by the front stage ``front``.
 
     spacing  the front's triangle edge length (number or callable of positions (P, 2)), or None
     smooth   move the coarse nodes towards square quads (:func:`autoquad.smooth.smooth`)
+    regions  mesh a polygon collection as the regions of one mesh (see :func:`mesh`); snap, too
     """
     try:
-        make = FRONTS[front]
+        make = (REGION_FRONTS if regions or isinstance(geometry, Partition) else FRONTS)[front]
     except KeyError:
         raise OptionError(f"front: expected one of {', '.join(FRONTS)}, got {front!r}") from None
-    coarse = make(as_domain(geometry), min_angle=min_angle, max_area=max_area, spacing=spacing)
+    coarse = make(_source(geometry, regions, snap), min_angle=min_angle, max_area=max_area, spacing=spacing)
     return smooth_mesh(coarse) if smooth else coarse
+
+
+def _source(geometry, regions: bool, snap, **inputs):
+    """The Partition (regions) or Domain that ``geometry`` is read and validated into."""
+    if regions or isinstance(geometry, Partition):
+        return as_partition(geometry, snap=snap, **inputs)
+    if snap is not None:
+        raise OptionError(
+            f"snap: expected it with regions=True (it joins the borders of several regions), got snap={snap!r} "
+            f"for one polygon"
+        )
+    return as_domain(geometry, **inputs)
 
 
 @dataclass(frozen=True)
@@ -137,6 +154,8 @@ def plan(
     tolerance: float = TOLERANCE,
     repair: bool = False,
     simplify: float | None = None,
+    regions: bool = False,
+    snap: float | None = None,
     max_elements: int | None = None,
 ) -> Plan:
     """The coarse mesh and division counts :func:`mesh` uses (same arguments, no check).
@@ -144,20 +163,26 @@ def plan(
     The plan's own size is not limited (see ``Plan.size``); a front that would cut the boundary
     into more than ``max_elements`` pieces is refused before it runs.
     """
-    domain = as_domain(
-        geometry, crs=crs, to_crs=to_crs, layer=layer, tolerance=tolerance, repair=repair, simplify=simplify
+    source = _source(
+        geometry, regions, snap, crs=crs, to_crs=to_crs, layer=layer, tolerance=tolerance, repair=repair,
+        simplify=simplify,
     )
     element(kind)
     max_elements = _max_elements(max_elements)
-    if size is None and divisions is None:
-        size = domain.properties.get("size")
     if size is not None and divisions is not None:
         raise OptionError(f"expected divisions or size, not both; got divisions={divisions!r}, size={size!r}")
+    if isinstance(source, Partition):
+        domain = source.domain
+        size = source.size(size) if divisions is None else size
+    else:
+        domain = source
+        if size is None and divisions is None:
+            size = domain.properties.get("size")
     check_size(domain.polygon, size, domain.crs)
     spacing = None if size is None or max_area is not None else coarse_spacing(domain, size)
     smooth = front == "pair" if smooth is None else bool(smooth)
     _refuse_boundary(domain, spacing, max_elements)
-    coarse = coarse_mesh(domain, front=front, min_angle=min_angle, max_area=max_area, spacing=spacing, smooth=smooth)
+    coarse = coarse_mesh(source, front=front, min_angle=min_angle, max_area=max_area, spacing=spacing, smooth=smooth)
     if size is not None:
         m, n = chord_counts(coarse, size)
     else:
@@ -186,6 +211,8 @@ def mesh(
     tolerance: float = TOLERANCE,
     repair: bool = False,
     simplify: float | None = None,
+    regions: bool = False,
+    snap: float | None = None,
     max_elements: int | None = None,
 ) -> Mesh:
     """Mesh ``geometry`` with conforming, convex, counter-clockwise quadrilaterals of ``kind``.
@@ -225,9 +252,21 @@ def mesh(
                topology kept)
     max_elements  refuse (ElementLimitError, before allocating) a mesh of more elements; default
                what fits in a quarter of this machine's memory
+
+    Regions (:mod:`autoquad.partition`):
+
+    regions    mesh a collection of polygons (FeatureCollection, GeometryCollection, list of
+               polygons, vector layer, .poly file) as the regions of one conforming mesh: shared
+               borders meshed once, ``mesh.regions`` and ``region_names`` (feature id, else
+               ``name`` property, else ``region-k``), interface tags ``"a|b"``; each region's
+               ``size`` property is its element size (``size=`` for the others). The input
+               options apply to every region (``to_crs="utm"``: the zone of their union's centre)
+    snap       with ``regions``: join borders that nearly match, within this distance (input
+               units; default tolerance x the extent of the smallest region); what moved is a
+               ``SnapWarning`` and ``mesh.snapped``
     """
     return plan(
         geometry, kind, divisions, size=size, front=front, min_angle=min_angle, max_area=max_area, smooth=smooth,
         crs=crs, to_crs=to_crs, layer=layer, tolerance=tolerance, repair=repair, simplify=simplify,
-        max_elements=max_elements,
+        regions=regions, snap=snap, max_elements=max_elements,
     ).build(check)

@@ -100,6 +100,13 @@ def _add_mesh(p: argparse.ArgumentParser) -> None:
         "--max-elements", type=int, default=None, metavar="N",
         help="refuse a mesh of more elements (default: what fits in a quarter of this machine's memory)",
     )
+    p.add_argument(
+        "--regions", action="store_true",
+        help="mesh every feature of INPUT (a FeatureCollection, vector layer, .poly file, ...) as a region of one "
+        "conforming mesh: shared borders meshed once, interfaces tagged 'a|b'",
+    )
+    p.add_argument("--snap", type=float, default=None, metavar="TOL",
+                   help="with --regions: join borders that nearly match, within TOL (input units)")
     _add_output_options(p)
     p.add_argument("--report", type=Path, help="quality report file (.json, .md or .html)")
     p.add_argument("--plot", type=Path, help="picture of the mesh (.png, .svg or .pdf)")
@@ -110,9 +117,13 @@ def _add_mesh(p: argparse.ArgumentParser) -> None:
 
 
 def _run_mesh(args, out) -> int:
-    mesh = autoquad.mesh(args.input, **_meshing_options(args), layer=args.layer, max_elements=args.max_elements)
+    mesh = autoquad.mesh(
+        args.input, **_meshing_options(args), layer=args.layer, max_elements=args.max_elements, regions=args.regions,
+        snap=args.snap,
+    )
     _write(mesh, args.output, args)
-    print(f"{args.output}: {mesh.n_cells} {mesh.kind} elements, {mesh.n_points} nodes", file=out)
+    regions = f", {len(mesh.region_names)} regions, {len(mesh.interface_names)} interfaces" if args.regions else ""
+    print(f"{args.output}: {mesh.n_cells} {mesh.kind} elements, {mesh.n_points} nodes{regions}", file=out)
     if args.plot:
         autoquad.plot(mesh, args.plot, color_by=args.plot_color_by, explode=args.plot_explode)
         print(f"{args.plot}: picture", file=out)

@@ -12,6 +12,7 @@ that do not know autoquad. Messages say what was expected, what was found and wh
     |   +-- TooFewVerticesError    fewer than 3 distinct vertices in a ring
     |   +-- ZeroAreaError          a ring or polygon with zero area
     |   +-- SelfIntersectionError  ring crosses or touches itself (with the point)
+    |   |   +-- OverlapError       regions of a collection that overlap (with the point)
     |   +-- HoleError              a hole outside or crossing its shell, overlapping another, or
     |   |                          touching either along a line or so the interior falls apart
     |   +-- SliverError            vertices or edges closer than rounding can resolve (with the point)
@@ -31,6 +32,7 @@ Warnings (through :mod:`warnings`) when autoquad changed the input before meshin
     +-- MergeWarning               near-duplicate vertices merged (autoquad.prepare, by default)
     +-- RepairWarning              invalid input repaired (repair=True)
     +-- SimplifyWarning            outline simplified (simplify=tol)
+    +-- SnapWarning                regions' borders snapped together (regions=True)
 """
 
 from __future__ import annotations
@@ -45,6 +47,7 @@ __all__ = [
     "TooFewVerticesError",
     "ZeroAreaError",
     "SelfIntersectionError",
+    "OverlapError",
     "HoleError",
     "SliverError",
     "OptionError",
@@ -59,6 +62,7 @@ __all__ = [
     "MergeWarning",
     "RepairWarning",
     "SimplifyWarning",
+    "SnapWarning",
 ]
 
 
@@ -100,6 +104,10 @@ class SelfIntersectionError(InputError):
     def __init__(self, message: str, point: tuple[float, float] | None = None):
         super().__init__(message)
         self.point = point
+
+
+class OverlapError(SelfIntersectionError):
+    """Regions of a collection overlap by more than the snapping tolerance; ``point`` holds the (x, y) where."""
 
 
 class HoleError(InputError):
@@ -169,3 +177,8 @@ class RepairWarning(AutoquadWarning):
 
 class SimplifyWarning(AutoquadWarning):
     """The outline was simplified; says how the vertex count and the area changed."""
+
+
+class SnapWarning(AutoquadWarning):
+    """Vertices of a collection's regions were moved, or edges bent, to make their borders match;
+    says how many and the largest move."""

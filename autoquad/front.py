@@ -289,11 +289,14 @@ def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None, 
     )
 
 
-def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edge) -> Mesh:
+def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edge, regions=None, region_names=()) -> Mesh:
     r"""All-quad mesh: every quad into four and every triangle into three, midpoints shared.
 
     Quads (Q, 4) and triangles (T, 3) are CCW over ``points`` (N, 2) and together cover the domain
-    conformingly; the segments (S, 2) are the boundary edges with their ring and input edge. Node
+    conformingly; the segments (S, 2) are the constrained edges with their ring and input edge.
+    ``regions``: None, or the region of every quad (Q,) and triangle (T,) (a partition); then the
+    sub-quads keep their region and every edge between two regions is an interface edge whose
+    segment is the ``seg_edge`` of the segment it halves. Node
     numbering: [points | one midpoint per side | quad centres | triangle centroids]::
 
         d --- m_cd --- c          quad (a, b, c, d) gives (a, m_ab, g, m_da), (b, m_bc, g, m_ab),
@@ -306,7 +309,7 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
     sides = np.concatenate([quads[:, [[0, 1], [1, 2], [2, 3], [3, 0]]].reshape(-1, 2),
                             tris[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2)])
     side_keys = np.minimum(sides[:, 0], sides[:, 1]) * n + np.maximum(sides[:, 0], sides[:, 1])
-    keys, first, side_id = np.unique(side_keys, return_index=True, return_inverse=True)
+    keys, first, side_id, uses = np.unique(side_keys, return_index=True, return_inverse=True, return_counts=True)
     mid = n + side_id
     q_mid, t_mid = mid[: 4 * len(quads)].reshape(-1, 4), mid[4 * len(quads):].reshape(-1, 3)
     q_centre = n + len(keys) + np.arange(len(quads))
@@ -322,23 +325,34 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
         [points, 0.5 * (points[lo] + points[hi]), points[quads].mean(axis=1), points[tris].mean(axis=1)]
     )
 
-    # boundary: each segment's two halves, in the direction its one cell runs it (domain on the left)
+    # boundary: each outer segment's two halves, in the direction its one cell runs it (domain on
+    # the left); segments between two cells are region interfaces
     seg_keys = np.minimum(seg_edges[:, 0], seg_edges[:, 1]) * n + np.maximum(seg_edges[:, 0], seg_edges[:, 1])
     side = np.searchsorted(keys, seg_keys)
-    a, b = sides[first[side]].T
-    b_edges = np.stack([a, n + side, n + side, b], axis=1).reshape(-1, 2)
-    return Mesh(
+    outer = uses[side] == 1
+    a, b = sides[first[side[outer]]].T
+    b_edges = np.stack([a, n + side[outer], n + side[outer], b], axis=1).reshape(-1, 2)
+    mesh = Mesh(
         coords,
         cells,
         "quad4",
         boundary_edges=b_edges,
-        boundary_ring=np.repeat(seg_ring, 2),
-        boundary_segment=np.repeat(seg_edge, 2),
+        boundary_ring=np.repeat(seg_ring[outer], 2),
+        boundary_segment=np.repeat(seg_edge[outer], 2),
         ring_names=domain.ring_names,
         edge_names=domain.edge_names,
         domain=domain.polygon,
+        regions=None if regions is None else np.concatenate([np.repeat(regions[0], 4), np.repeat(regions[1], 3)]),
+        region_names=region_names,
         crs=domain.crs,
     )
+    if regions is None or not len(mesh.interface_edges):
+        return mesh
+    ends = mesh.interface_edges
+    segment_of_side = np.full(len(keys), -1, dtype=np.int64)
+    segment_of_side[side[~outer]] = seg_edge[~outer]
+    segment = segment_of_side[np.where(ends[:, 0] >= n, ends[:, 0], ends[:, 1]) - n]
+    return mesh.replace(interface_edges=ends, interface_regions=mesh.interface_regions, interface_segment=segment)
 
 
 def split(domain, min_angle: float = 30.0, max_area: float | None = None, spacing=None) -> Mesh:

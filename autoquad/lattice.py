@@ -218,6 +218,7 @@ def lattice_mesh(mesh: Mesh, m, n, kind: str, *, max_elements: int | None = None
         interface_edges=interface[0],
         interface_regions=interface[1],
         interface_segment=interface[2],
+        snapped=mesh.snapped,
         crs=mesh.crs,
         lattice=Lattice(quads, m.copy(), n.copy(), remap[mesh.boundary_edges], mesh.boundary_ring, mesh.boundary_segment),
     )

@@ -13,12 +13,12 @@ positions and keep the one that maximises the smallest scaled Jacobian around th
 length-weighted Laplacian sweep first, tried, changed the medians by under 1e-4 and cost a
 tenth of the smoothing.)
 
-Constrained edges (the boundary edges, tagged with the input ring and edge they lie on; region
-interfaces can be given the same way) decide which nodes may move: a node on exactly two
-constrained edges of one input line slides along that line, kept between its two neighbours on
-it (in a sweep a quarter of the way from either, in the max-min pass 5 %); a node on constrained
-edges of two lines (an input vertex) or on more than two is fixed. Nodes whose quads are all
-squares to within ``settled`` do not move, so exact squares stay exact.
+Constrained edges (the boundary edges, tagged with the input ring and edge they lie on, and the
+interface edges between regions, tagged with their border segment) decide which nodes may move: a
+node on exactly two constrained edges of one input line slides along that line, kept between its
+two neighbours on it (in a sweep a quarter of the way from either, in the max-min pass 5 %); a
+node on constrained edges of two lines (an input vertex) or on more than two is fixed. Nodes whose
+quads are all squares to within ``settled`` do not move, so exact squares stay exact.
 
 Guards, per quad: its scaled Jacobian stays at least min(its own, max(the mesh's worst, 0.2)),
 and its shortest edge at least min(half its own ratio, 0.1) times its longest. The scaled
@@ -274,7 +274,10 @@ def smooth(
         return mesh
     line = np.where(mesh.boundary_segment >= 0, mesh.boundary_ring * (int(mesh.boundary_segment.max()) + 1)
                     + mesh.boundary_segment, -1)
-    slide, prv, nxt, fixed = sliding_nodes(n, mesh.boundary_edges, line)
+    border = np.where(mesh.interface_segment >= 0, max(int(line.max()) + 1, 0) + mesh.interface_segment, -1)
+    slide, prv, nxt, fixed = sliding_nodes(
+        n, np.concatenate([mesh.boundary_edges, mesh.interface_edges]), np.concatenate([line, border])
+    )
     pinned = np.zeros(n, dtype=bool)
     pinned[fixed] = True
     slots, start = _incidence(corners, n)

@@ -115,7 +115,8 @@ def read_feature(obj, where: str | None = None, *, layer: str | None = None) -> 
         pick = f" (layers {', '.join(map(repr, layers))}): pick one with layer=, or" if layers else ";"
         raise InputError(
             f"{name}: expected exactly one feature, got {len(features)} features{pick} mesh several "
-            f"features with the batch API (autoquad.batch)"
+            f"features with the batch API (autoquad.batch), or as the regions of one mesh "
+            f"(autoquad.mesh(..., regions=True), autoquad mesh --regions)"
         )
     feature = features[0]
     if feature.error is not None:
