@@ -30,6 +30,7 @@ from .elements import element, sampled_det_j
 from .errors import AreaError, AutoquadError, ConformityError, ElementError
 from .graph import components
 from .mesh import LOCAL_EDGES, Mesh
+from .geometry import Domain
 from .prepare import TOLERANCE, merge_distance
 
 __all__ = ["check", "corner_cross", "element_areas"]
@@ -444,7 +445,8 @@ def _full_check(mesh: Mesh, domain, tol: float, rtol: float, slack: float = 0.0)
 def check(mesh: Mesh, domain=None, rtol: float = 1e-9, *, full: bool = False, tolerance: float | None = None) -> None:
     """Raise a MeshError subclass unless ``mesh`` is conforming, valid and covers its domain.
 
-    ``domain``: a shapely polygon to check against (default ``mesh.domain``); without one the
+    ``domain``: a shapely polygon or a :class:`~autoquad.geometry.Domain` to check against
+    (default ``mesh.domain``); without one the
     area and boundary-coverage checks are skipped. ``rtol``: relative tolerance of the area sum,
     of the convexity test (against the corner's edge lengths) and of node placement (against the
     element's size). Positions (zero-length edges, duplicate and hanging nodes, boundary nodes
@@ -462,6 +464,8 @@ def check(mesh: Mesh, domain=None, rtol: float = 1e-9, *, full: bool = False, to
     every test on the mesh as given (and names what fails).
     """
     tol = _position_tolerance(mesh)
+    if isinstance(domain, Domain):
+        domain = domain.polygon
     own = domain is None or domain is mesh.domain
     domain = mesh.domain if domain is None else domain
     slack = 0.0

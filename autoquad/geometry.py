@@ -12,7 +12,9 @@ request, repairs (``repair``) and simplifies (``simplify``); ``Domain.changes`` 
 
 - shells counter-clockwise, holes clockwise (a reversed ring keeps its first vertex); the repeated
   closing vertex and consecutive duplicate vertices removed; collinear vertices kept (they are boundary nodes the user gave); z (and m)
-  dropped, with a warning when z varies; empty holes and empty parts dropped;
+  dropped, with a warning when z varies; empty holes and empty parts dropped; subnormal
+  coordinates (below 2.2e-308 in magnitude, rounding noise around 0) set to 0, since Triangle's
+  exact predicates lose their exactness on them and it may crash;
 - refused, each with its error from :mod:`autoquad.errors` saying what was expected, what was
   found and where (ring r = r-th ring in ring order, vertices and edges numbered from 0 as given):
 
@@ -268,7 +270,9 @@ def _extract_rings(parts: list[Polygon]) -> list[_Ring]:
                     stacklevel=4,
                 )
             n = len(coords)
-            rings.append(_Ring(len(rings), p, hole, coords[:, :2].copy(), n, np.arange(n), np.arange(n)))
+            xy = coords[:, :2].copy()
+            xy[np.abs(xy) < np.finfo(float).tiny] = 0.0
+            rings.append(_Ring(len(rings), p, hole, xy, n, np.arange(n), np.arange(n)))
     return rings
 
 

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 import autoquad
 from autoquad.api import DEFAULT_FRONT, Plan
+from autoquad.check import element_areas
 from autoquad.errors import InputError, MergeWarning
 from autoquad.front import _pslg
 from autoquad.geometry import as_domain
@@ -166,3 +167,20 @@ def test_close_vertices_give_checked_meshes_without_collapsed_edges(poly, kind, 
     assert_fit(mesh, domain)
     unsmoothed = autoquad.plan(domain, kind, smooth=False, **options).coarse
     assert coarse_edge_ratio(plan.coarse) >= min(0.5 * coarse_edge_ratio(unsmoothed), 0.1) - 1e-12
+
+
+@pytest.mark.parametrize("front", ["pair", "split"])
+@pytest.mark.parametrize("ring", [
+    [(0, 0), (1, 0), (1, 1), (0, 1), (5e-324, 0.5)],
+    [(5e-324, 0), (1, 0), (1, 1), (0, 1)],
+    [(0, 0), (1, 2e-310), (1, 1), (0, 1)],
+])
+def test_subnormal_coordinates_are_zeros_and_never_reach_triangle(ring, front):
+    """Triangle's exact predicates fail on subnormal numbers (a segfault for the first ring with
+    split): they are flushed to 0 while validating, and the mesh is the one of the rounded ring."""
+    domain = as_domain(ring)
+    xy = shapely.get_coordinates(domain.polygon)
+    assert not ((np.abs(xy) > 0) & (np.abs(xy) < np.finfo(float).tiny)).any()
+    mesh = autoquad.mesh(ring, front=front)
+    autoquad.check(mesh, domain=domain)
+    assert element_areas(mesh.points, mesh.corners).sum() == pytest.approx(1.0, rel=1e-12)
