@@ -307,11 +307,12 @@ def _off_boundary(mesh: Mesh, domain, probes: np.ndarray, tol: float) -> np.ndar
 
 
 def _check_area(total: float, domain, tol: float, rtol: float, slack: float = 0.0):
-    """Element areas ``total`` add up to the domain's; ``slack`` (absolute) how far the boundary
-    may lie off the domain's (a merged input): then the area may differ by slack x the domain's
-    perimeter."""
+    """Element areas ``total`` add up to the domain's, to ``rtol`` or to what boundary nodes off
+    by the position tolerance ``tol`` give (tol x the perimeter: it counts on thin domains);
+    ``slack`` (absolute) how far the boundary may lie off the domain's (a merged input): then the
+    area may differ by slack x the perimeter too."""
     want = float(domain.area)
-    if abs(total - want) > rtol * want + tol * tol + slack * domain.boundary.length:
+    if abs(total - want) > rtol * want + (tol + slack) * domain.boundary.length:
         raise AreaError(f"expected element areas to add up to the domain's {want:.12g}, got {total:.12g}")
 
 

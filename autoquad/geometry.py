@@ -38,7 +38,9 @@ request, repairs (``repair``) and simplifies (``simplify``); ``Domain.changes`` 
                          or two parts closer than that without touching: near-duplicate vertices
                          and slivers thinner than rounding, which the triangulator downstream
                          cannot resolve. Exact touches (GEOS's exact predicates say the vertex is
-                         on the other vertex or edge) are not slivers
+                         on the other vertex or edge) are not slivers. Also a corner whose
+                         interior angle is under MIN_CORNER = 1e-9 rad (its elements would have
+                         that angle, below what the check tells from non-convex)
   GeometryTypeError      not a Polygon / MultiPolygon;  EmptyGeometryError  nothing left
   ParseError             malformed WKT / JSON / coordinates (with line and column, or JSON path;
                          raised while reading)
@@ -86,9 +88,10 @@ from .messages import short as _short
 from .prepare import TOLERANCE, Prepared, prepare
 from .readers import Feature, read_feature, read_geometry
 
-__all__ = ["Domain", "as_domain", "read_geometry", "validate", "REL_TOL", "MAX_COORDINATE", "MIN_EXTENT"]
+__all__ = ["Domain", "as_domain", "read_geometry", "validate", "REL_TOL", "MIN_CORNER", "MAX_COORDINATE", "MIN_EXTENT"]
 
 REL_TOL = 1e-12
+MIN_CORNER = 1e-9  # radians; autoquad.check's default convexity tolerance (rtol) on a corner's sine
 MAX_COORDINATE = 1e75
 MIN_EXTENT = 1e-75
 
@@ -304,6 +307,8 @@ def _build(geom: BaseGeometry, properties: dict, check: bool) -> Domain:
             _check_holes(poly, mine)
         _check_parts(polys)
         _check_clearance(polys, by_part)
+        for ring in rings:
+            _check_corners(ring)
     return Domain(MultiPolygon(polys), tuple(r.name for r in rings), edge_names, properties)
 
 
@@ -453,6 +458,27 @@ def _orient(ring: _Ring) -> None:
     vertex = (-np.arange(k)) % k
     edge = (-np.arange(k) - 1) % k
     ring.xy, ring.vertex_src, ring.edge_src = ring.xy[vertex], ring.vertex_src[vertex], ring.edge_src[edge]
+
+
+def _check_corners(ring: _Ring) -> None:
+    """SliverError for the sharpest corner with an interior angle under MIN_CORNER (the elements
+    there have that angle, which the check cannot tell from a non-convex corner). ``ring`` is
+    oriented: the domain is on its left."""
+    xy = ring.xy
+    out, back = np.roll(xy, -1, axis=0) - xy, np.roll(xy, 1, axis=0) - xy  # to the next, previous vertex
+    cross = out[:, 0] * back[:, 1] - out[:, 1] * back[:, 0]  # |out| |back| sin(interior angle)
+    lengths = np.hypot(*out.T) * np.hypot(*back.T)
+    sharp = np.flatnonzero(((out * back).sum(axis=1) > 0) & (cross >= 0) & (cross < MIN_CORNER * lengths))
+    if not len(sharp):
+        return
+    k = int(sharp[np.argmin(cross[sharp] / lengths[sharp])])
+    angle = float(np.arctan2(cross[k], float((out[k] * back[k]).sum())))
+    raise SliverError(
+        f"{ring.label}: expected corners of at least {MIN_CORNER:g} rad (no mesh of a sharper one "
+        f"passes the check: its elements have that angle), got {angle:.3g} rad at vertex "
+        f"{int(ring.vertex_src[k])} {_pt(xy[k])}: a needle or spike; a larger tolerance= merges it",
+        tuple(xy[k]),
+    )
 
 
 def _contact(a: BaseGeometry, b: BaseGeometry) -> str:

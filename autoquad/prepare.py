@@ -23,7 +23,8 @@ record (kept as ``Domain.changes``; batch summaries show them as columns):
      into that edge (the edge bends by less than t to pass through it);
    - the consecutive duplicates and zero-width spikes (a vertex whose two neighbours coincide)
      this leaves are removed, and a ring left with fewer than 3 vertices (a hole or part thinner
-     than t) is dropped.
+     than t) is dropped; a polygon left with nothing (thinner than t everywhere) is a
+     ZeroAreaError.
 
    No boundary point moves by t or more, so the boundary stays within t of the input's, and
    ``check(mesh, domain=input)`` accepts exactly that. :class:`~autoquad.errors.MergeWarning`
@@ -65,6 +66,7 @@ from .errors import (
     SelfIntersectionError,
     SimplifyWarning,
     SliverError,
+    ZeroAreaError,
 )
 from .messages import pt as _pt
 
@@ -78,6 +80,7 @@ MAX_TOLERANCE = 1e-2
 ROUNDING = 1e-11  # 10 x validation's REL_TOL, of the largest coordinate
 REPAIR_HINT = "pass repair=True (CLI: --repair) to repair it with shapely.make_valid"
 SHOWN = 3  # places named in a warning
+COLLINEAR = 1e-12  # validation's REL_TOL: rings it refuses as lying on one line are left to it
 MAX_KEPT = 8  # places where merging would break validity, left as given, before giving up
 
 
@@ -437,9 +440,8 @@ class _Rings:
 
 def _merge(geom: MultiPolygon, tolerance: float, avoid=()) -> tuple[MultiPolygon, Change] | None:
     """Near-duplicates of ``geom`` merged at ``tolerance`` x each part's extent (module docstring),
-    except the vertices within it of the places ``avoid``; None when there is nothing to merge,
-    or when merging leaves nothing (a polygon thinner than the tolerance everywhere: validation
-    judges it as given)."""
+    except the vertices within it of the places ``avoid``; None when there is nothing to merge.
+    A ZeroAreaError when merging leaves nothing (a polygon thinner than the tolerance everywhere)."""
     r = _Rings.of(geom)
     tol = merge_distance(r.bounds, tolerance)[r.part[r.ring]]  # (V,)
     frozen = np.zeros(len(r.ring), dtype=bool)
@@ -455,7 +457,16 @@ def _merge(geom: MultiPolygon, tolerance: float, avoid=()) -> tuple[MultiPolygon
     spikes = _remove_degenerate(r)
     out = r.geometry()
     if out.is_empty:
-        return None
+        width = np.max(r.bounds[:, 2:] - r.bounds[:, :2])
+        if shapely.convex_hull(geom).area <= COLLINEAR * width * width:
+            return None  # on one line up to rounding: validation names its vertices
+        at = _first_point(geom)
+        raise ZeroAreaError(
+            f"expected a polygon wider than the merge distance somewhere ({tolerance:g} x its extent, "
+            f"{float(tol.max()):.3g}), got one that merging near-duplicates leaves empty near {_pt(at)}: "
+            f"a needle or sliver thinner than that everywhere, no area at that tolerance "
+            f"(tolerance=0 keeps it as given)"
+        )
     where = [*_places(moved), *_places(inserted), *_places(spikes)][:SHOWN]
     change = _change("merge", geom, out, merged=len(moved) + len(inserted) + len(spikes), points=tuple(where))
     dropped = change.rings[0] - change.rings[1]

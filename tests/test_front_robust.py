@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 import autoquad
 from autoquad.api import DEFAULT_FRONT, Plan
 from autoquad.check import element_areas
+from autoquad import errors
 from autoquad.errors import InputError, MergeWarning
 from autoquad.front import _pslg
 from autoquad.geometry import as_domain
@@ -184,3 +185,17 @@ def test_subnormal_coordinates_are_zeros_and_never_reach_triangle(ring, front):
     mesh = autoquad.mesh(ring, front=front)
     autoquad.check(mesh, domain=domain)
     assert element_areas(mesh.points, mesh.corners).sum() == pytest.approx(1.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("front", ["pair", "split"])
+def test_needles_mesh_or_are_refused_before_the_front(front):
+    """A needle thinner than the merge distance everywhere has no area at that tolerance; kept as
+    given (tolerance=0), one sharper than the check's convexity tolerance is refused at its tip,
+    and one just wider meshes into a checked mesh (its area to rounding of the boundary)."""
+    with pytest.raises(errors.ZeroAreaError, match="merging near-duplicates leaves empty"):
+        autoquad.mesh([(0, 0), (1e-7, 0), (4, 1)], front=front)
+    with pytest.raises(errors.SliverError, match=r"expected corners of at least 1e-09 rad .* got 7.35e-10 rad at vertex 2 \(4, 1\)"):
+        autoquad.mesh([(0, 0), (1.25e-8, 0), (4, 1)], front=front, tolerance=0)
+    mesh = autoquad.mesh([(0, 0), (1e-7, 0), (4, 1)], front=front, tolerance=0)  # tip 5.9e-9 rad
+    assert scaled_jacobian(mesh.points, mesh.corners).min() > 0
+    assert element_areas(mesh.points, mesh.corners).sum() == pytest.approx(5e-8, rel=1e-6)
