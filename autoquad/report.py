@@ -13,7 +13,7 @@ version; a removal or change of meaning bumps it)::
       "passed": bool,                            # every check below passed
       "mesh": {"kind": str, "order": int, "nodes": int, "elements": int, "boundary_edges": int,
                "coarse_cells": int, "rings": [str], "area": float, "boundary_length": float,
-               "bbox": [xmin, ymin, xmax, ymax]},
+               "bbox": [xmin, ymin, xmax, ymax], "crs": str | null},   # the coordinates' CRS
       "validity": {"valid_elements": int, "invalid_elements": int,   # all 4 corner crosses > 0 vs +z
                    "nonpositive_det_j": int,                         # sampled det J <= 0 somewhere
                    "invalid_ids": [int]},                            # the first 20 invalid elements
@@ -241,6 +241,7 @@ def summarize(
             "area": float(q.area.sum()),
             "boundary_length": float(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).sum()),
             "bbox": [float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])],
+            "crs": mesh.crs,
         },
         "validity": {
             "valid_elements": int(q.valid.sum()),
@@ -360,6 +361,7 @@ def _tables(summary: dict) -> list[tuple[str, list[str], list[list[str]]]]:
         ["boundary edges", _fmt(m["boundary_edges"])],
         ["area", _fmt(m["area"])],
         ["boundary length", _fmt(m["boundary_length"])],
+        ["coordinates (CRS)", m.get("crs") or "unknown"],
         ["valid elements (CCW, convex)", f"{v['valid_elements']} of {m['elements']}"],
         ["elements with sampled det J <= 0", _fmt(v["nonpositive_det_j"])],
     ]

@@ -194,6 +194,21 @@ def test_files_keep_the_crs(tmp_path, suffix):
     assert aio.read(aio.write(mesh.replace(crs=None), tmp_path / f"n{suffix}")).crs is None
 
 
+@pytest.mark.parametrize("form", ["json", "md", "html"])
+def test_quality_reports_name_the_crs(tmp_path, form):
+    from autoquad.report import write_report
+
+    for crs, shown in (("EPSG:32632", "EPSG:32632"), (None, "unknown")):
+        path = tmp_path / f"r.{form}"
+        summary = write_report(autoquad.mesh(SQUARE, divisions=2, crs=crs), path)
+        assert summary["mesh"]["crs"] == crs
+        text = path.read_text()
+        if form == "json":
+            assert json.loads(text)["mesh"]["crs"] == crs
+        else:
+            assert "coordinates (CRS)" in text and shown in text
+
+
 def test_pyvista_grid_holds_the_crs_as_field_data():
     pv = pytest.importorskip("pyvista")
     grid = autoquad.mesh(SQUARE, divisions=2, crs="EPSG:32632").to_pyvista()
