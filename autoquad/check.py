@@ -29,6 +29,7 @@ import shapely
 from .elements import element, sampled_det_j
 from .errors import AreaError, AutoquadError, ConformityError, ElementError
 from .graph import components
+from .limits import POSITION_RTOL, position_tolerance
 from .mesh import LOCAL_EDGES, Mesh
 from .geometry import Domain
 from .prepare import TOLERANCE, merge_distance
@@ -68,7 +69,6 @@ def element_areas(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     return 0.5 * ((x[2] - x[0]) * (y[3] - y[1]) - (y[2] - y[0]) * (x[3] - x[1]))
 
 
-POSITION_RTOL = 1e-12  # points this close (relative to the coordinates' size) are one point
 
 
 def _bounds(points: np.ndarray, width: int = 256) -> tuple[np.ndarray, np.ndarray]:
@@ -83,13 +83,11 @@ def _bounds(points: np.ndarray, width: int = 256) -> tuple[np.ndarray, np.ndarra
 
 
 def _position_tolerance(mesh: Mesh) -> float:
-    """Distance below which two positions count as one: 1e-12 of the extent or of the largest
-    coordinate, whichever is larger (far-off coordinates carry larger rounding)."""
+    """:func:`autoquad.limits.position_tolerance` of the mesh's points."""
     if not mesh.n_points:
         return POSITION_RTOL
     lo, hi = _bounds(mesh.points)
-    size = max(float((hi - lo).max()), float(-lo.min()), float(hi.max()))
-    return POSITION_RTOL * size or POSITION_RTOL
+    return position_tolerance(float((hi - lo).max()), max(float(-lo.min()), float(hi.max())))
 
 
 def _check_elements(mesh: Mesh, tol: float, rtol: float):
@@ -230,7 +228,8 @@ def _check_duplicates(mesh: Mesh, tol: float):
     """No two nodes of one connected piece within ``tol`` (parts touching at a point may).
 
     Sorted by x, nodes whose x lies within ``tol`` of a neighbour's form groups; only those
-    nodes are sorted again by (group, y) and compared, so a mesh whose x are distinct costs one sort.
+    nodes are sorted again by (group, y), and neighbours within ``tol`` in y are measured exactly,
+    so a mesh whose x are distinct costs one sort.
     """
     if mesh.n_points < 2:
         return
@@ -249,7 +248,12 @@ def _check_duplicates(mesh: Mesh, tol: float):
     same = (group[1:] == group[:-1]) & (np.abs(np.diff(y[ids])) <= tol)
     if not same.any():
         return
-    a, b = ids[:-1][same], ids[1:][same]
+    # neighbours in y within a chain may still be far apart in x; both nodes of every pair within
+    # tol are among them, so the exact distance test needs only these suspects
+    suspects = np.unique(np.concatenate([ids[:-1][same], ids[1:][same]]))
+    points = shapely.points(mesh.points[suspects])
+    i, j = shapely.STRtree(points).query(points, predicate="dwithin", distance=tol)
+    a, b = suspects[i[i < j]], suspects[j[i < j]]
     piece = _pieces(mesh)
     clash = piece[a] == piece[b]
     if clash.any():
@@ -451,7 +455,8 @@ def check(mesh: Mesh, domain=None, rtol: float = 1e-9, *, full: bool = False, to
     area and boundary-coverage checks are skipped. ``rtol``: relative tolerance of the area sum,
     of the convexity test (against the corner's edge lengths) and of node placement (against the
     element's size). Positions (zero-length edges, duplicate and hanging nodes, boundary nodes
-    off the domain's boundary) are compared at 1e-12 of the coordinates' size.
+    off the domain's boundary) are compared at 1e-12 of the extent, or 256 units in
+    the last place of the largest coordinate where that is larger (see :func:`_position_tolerance`).
     ``tolerance``: how far the mesh's boundary may lie off the domain's, relative to the domain's
     extent (longest side of its bounding box; :func:`autoquad.prepare.merge_distance`); default 0
     for the mesh's own domain and the merge tolerance (:data:`autoquad.prepare.TOLERANCE`, 1e-8)

@@ -18,6 +18,7 @@ that do not know autoquad. Messages say what was expected, what was found and wh
     |   +-- SliverError            vertices or edges closer than rounding can resolve (with the point)
     |   +-- OptionError            an option out of range (kind, divisions, size, ...)
     |       +-- ElementLimitError  a mesh larger than the element limit (max_elements)
+    |       +-- ResolutionError    a mesh finer than float64 resolves at its coordinates
     +-- MeshError                  a mesh that fails a check
     |   +-- ConformityError        edges shared wrongly, hanging or duplicate nodes
     |   +-- ElementError           clockwise, non-convex or non-positive Jacobian elements
@@ -52,6 +53,7 @@ __all__ = [
     "SliverError",
     "OptionError",
     "ElementLimitError",
+    "ResolutionError",
     "MeshError",
     "ConformityError",
     "ElementError",
@@ -135,6 +137,15 @@ class ElementLimitError(OptionError):
     def __init__(self, message: str, elements: int | None = None, nodes: int | None = None, nbytes: int | None = None):
         super().__init__(message)
         self.elements, self.nodes, self.nbytes = elements, nodes, nbytes
+
+
+class ResolutionError(OptionError):
+    """The planned mesh's nodes would lie closer than float64 resolves at their coordinates (a
+    small domain far from the origin, or a size near rounding); ``point`` holds the (x, y) where."""
+
+    def __init__(self, message: str, point: tuple[float, float] | None = None):
+        super().__init__(message)
+        self.point = point
 
 
 class MeshError(AutoquadError):

@@ -2,6 +2,8 @@
 
     default_max_elements(kind)  elements of ``kind`` that fit in a quarter of this machine's memory
     refuse_size(elements, nodes, kind, max_elements)   ElementLimitError if the plan is too large
+    refuse_unresolved(coarse, m, n, kind)   ResolutionError if its nodes would be closer than
+                                            float64 resolves at their coordinates
 
 Memory of a mesh of M elements of k nodes and N nodes: its arrays take 16 N + 8 (k + 1) M bytes
 (points, cells, coarse cell of each element); building and checking it peaks at about
@@ -13,15 +15,23 @@ from __future__ import annotations
 import os
 from functools import lru_cache
 
-from .elements import element
-from .errors import ElementLimitError
+import numpy as np
 
-__all__ = ["default_max_elements", "machine_memory", "mesh_bytes", "refuse_divisions", "refuse_pieces", "refuse_size"]
+from .elements import element
+from .errors import ElementLimitError, ResolutionError
+
+__all__ = [
+    "default_max_elements", "machine_memory", "mesh_bytes", "position_tolerance", "refuse_divisions",
+    "refuse_pieces", "refuse_size", "refuse_unresolved",
+]
 
 PEAK_FACTOR = 2.6
 MAX_DIVISIONS = 1 << 60  # divisions of one side, so that p x divisions stays an int64
 MEMORY_SHARE = 0.25  # the default limit: what fits in this share of the machine's memory
 FALLBACK_MEMORY = 8 << 30  # where the system does not say
+POSITION_RTOL = 1e-12  # points this close (relative to the extent) are one point ...
+ROUNDING_ULPS = 256  # ... or this many units in the last place of the largest coordinate
+RESOLVED = 2.0  # planned nodes at least this many position tolerances apart
 
 
 @lru_cache(maxsize=1)
@@ -117,4 +127,43 @@ def refuse_divisions(count: float, where: str) -> None:
     raise ElementLimitError(
         f"{where}: expected at most {MAX_DIVISIONS:,} divisions of a side, got {count:.4g}: "
         f"far more elements than any machine holds; use fewer divisions or a larger size"
+    )
+
+
+def position_tolerance(extent: float, largest: float) -> float:
+    """Distance below which two positions count as one, for points spanning ``extent`` whose
+    largest coordinate has magnitude ``largest``: 1e-12 of the extent, or ROUNDING_ULPS units in
+    the last place of the largest coordinate where that is larger (far-off coordinates carry
+    larger rounding; a small domain far from the origin keeps its own resolution)."""
+    return max(POSITION_RTOL * extent, ROUNDING_ULPS * float(np.finfo(float).eps) * largest) or POSITION_RTOL
+
+
+def refuse_unresolved(coarse, m, n, kind: str) -> None:
+    """Raise ResolutionError if dividing the quads of ``coarse`` (C quads) m x n (C,) into
+    elements of ``kind`` puts nodes closer than RESOLVED position tolerances: along an edge
+    (its length over order x divisions) or across a quad (its area over its longest edge, over
+    order x the larger division), where the check could no longer tell them apart."""
+    xy = coarse.points[coarse.corners]  # (C, 4, 2)
+    if not len(xy):
+        return
+    lo, hi = coarse.points.min(axis=0), coarse.points.max(axis=0)
+    tol = position_tolerance(float((hi - lo).max()), float(np.abs(coarse.points).max()))
+    order = element(kind).order
+    m, n = np.broadcast_to(m, len(xy)).astype(float), np.broadcast_to(n, len(xy)).astype(float)
+    length = np.linalg.norm(xy[:, [1, 2, 3, 0]] - xy, axis=2)  # (C, 4), edge k from corner k
+    d1, d2 = xy[:, 2] - xy[:, 0], xy[:, 3] - xy[:, 1]
+    width = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / length.max(axis=1)
+    spacing = np.minimum((length / (order * np.stack([m, n, m, n], axis=1))).min(axis=1),
+                         width / (order * np.maximum(m, n)))
+    worst = int(np.argmin(spacing))
+    if spacing[worst] >= RESOLVED * tol:
+        return
+    at = xy[worst].mean(axis=0)
+    raise ResolutionError(
+        f"expected nodes at least {RESOLVED:g} x {tol:.3g} apart (what float64 resolves here: "
+        f"{ROUNDING_ULPS} units in the last place of the largest coordinate, "
+        f"{float(np.abs(coarse.points).max()):.6g}, or 1e-12 of the extent), got a plan of {kind} "
+        f"elements whose nodes would be {spacing[worst]:.3g} apart near ({at[0]:.10g}, {at[1]:.10g}); "
+        f"move the polygon near the origin (subtract its centroid) or use a larger size or fewer divisions",
+        (float(at[0]), float(at[1])),
     )

@@ -1,10 +1,15 @@
 """autoquad.check: passes on good meshes, names the failing elements on every kind of bad one."""
 
+import json
+import pathlib
+import warnings
+
 import numpy as np
 import pytest
 import shapely
 
 import autoquad
+from autoquad.check import element_areas
 from autoquad.errors import AreaError, ConformityError, ElementError, MeshError
 
 GRID = np.array([(x, y) for y in range(3) for x in range(3)], dtype=float)  # 3 x 3 nodes
@@ -133,3 +138,29 @@ def test_small_elements_of_a_long_thin_domain_are_not_degenerate():
     points = np.concatenate([np.column_stack([x, np.zeros(11)]), np.column_stack([x, np.full(11, 1e-3)])])
     cells = np.column_stack([np.arange(10), np.arange(1, 11), np.arange(12, 22), np.arange(11, 21)])
     autoquad.check(autoquad.Mesh(points, cells), domain=shapely.box(0, 0, 1e6, 1e-3))
+
+
+FAR_OFF = json.loads((pathlib.Path(__file__).parent / "data" / "far_off_polygons.json").read_text())["cases"]
+
+
+@pytest.mark.parametrize("case", FAR_OFF, ids=[f"{c['kind']}-{c['front']}-{i}" for i, c in enumerate(FAR_OFF)])
+def test_small_polygons_far_from_the_origin_mesh_and_pass_the_check(case):
+    """Fuzzed polygons 1e-11 to 1e-7 of their coordinates across: the check measures positions
+    against their own extent (or rounding), and nodes close in x but not in y are not duplicates."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", autoquad.errors.AutoquadWarning)
+        mesh = autoquad.mesh(np.array(case["ring"]), kind=case["kind"], front=case["front"], **case["options"])
+    autoquad.check(mesh, full=True)
+    assert element_areas(mesh.points, mesh.corners).sum() == pytest.approx(mesh.domain.area, rel=1e-6)
+
+
+def test_a_mesh_finer_than_its_coordinates_resolve_is_refused_before_building():
+    """A 20 cm square 1e10 from the origin: positions there count as one within 5.7e-4 (256
+    units in the last place), so elements of 1e-3 are refused before building, 4e-3 mesh, and
+    the same square near the origin meshes at 1e-3."""
+    far = shapely.box(1e10, 1e10, 1e10 + 0.2, 1e10 + 0.2)
+    with pytest.raises(autoquad.errors.ResolutionError, match=r"move the polygon near the origin") as caught:
+        autoquad.mesh(far, size=1e-3)
+    assert abs(caught.value.point[0] - 1e10) < 0.2
+    autoquad.check(autoquad.mesh(far, size=4e-3), full=True)
+    autoquad.check(autoquad.mesh(shapely.box(0, 0, 0.2, 0.2), size=1e-3), full=True)
