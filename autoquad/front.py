@@ -216,13 +216,42 @@ def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 
     return xy[far], spacing
 
 
-def _refine_to_size(out: dict, size, min_angle: float, steiner_cap: int) -> dict:
-    """Refine a Triangle result until triangle areas are at most those of equilateral ones of ``size``."""
+def _exact_origin(verts: np.ndarray) -> np.ndarray:
+    """(2,) a translation that is exact for every vertex (V, 2): per axis the coordinate nearest
+    zero where all lie within a factor 2 of it (Sterbenz: their differences are then exact), else
+    0. Far from the origin it brings the coordinates down to the domain's own size."""
+    lo, hi = verts.min(axis=0), verts.max(axis=0)
+    near = np.where(lo > 0, lo, np.where(hi < 0, hi, 0.0))
+    exact = ((lo > 0) & (hi <= 2 * lo)) | ((hi < 0) & (lo >= 2 * hi))
+    return np.where(exact, near, 0.0)
+
+
+def run_triangle(pslg: dict, opts: str, spacing, min_angle: float, steiner_cap: int) -> dict:
+    """Triangle's output for ``pslg`` with switches ``opts`` (then refined to a graded ``spacing``),
+    computed in a frame translated exactly to the vertices (:func:`_exact_origin`): every
+    orientation test is the same as in the caller's frame, and a small domain far from the origin
+    keeps the precision its Steiner points need (Triangle ends the process when it runs out)."""
+    origin = _exact_origin(pslg["vertices"])
+    moved = dict(pslg, vertices=pslg["vertices"] - origin)
+    for key in ("holes", "regions"):
+        if key in pslg:
+            moved[key] = np.array(pslg[key], dtype=float)
+            moved[key][:, :2] -= origin
+    out = triangle.triangulate(moved, opts)
+    if callable(spacing):
+        out = _refine_to_size(out, spacing, min_angle, steiner_cap, origin)
+    out["vertices"] = out["vertices"] + origin
+    return out
+
+
+def _refine_to_size(out: dict, size, min_angle: float, steiner_cap: int, origin: np.ndarray) -> dict:
+    """Refine a Triangle result (coordinates less ``origin``) until triangle areas are at most
+    those of equilateral ones of ``size``."""
     for _ in range(8):
         tri_xy = out["vertices"][out["triangles"]]
         d1, d2 = tri_xy[:, 1] - tri_xy[:, 0], tri_xy[:, 2] - tri_xy[:, 0]
         area = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
-        target = 0.25 * np.sqrt(3.0) * size_at(size, tri_xy.mean(axis=1)) ** 2
+        target = 0.25 * np.sqrt(3.0) * size_at(size, tri_xy.mean(axis=1) + origin) ** 2
         if (area <= 1.5 * target).all():
             break
         out = dict(out, triangle_max_area=np.where(area > 1.5 * target, target, -1.0))
@@ -265,9 +294,7 @@ def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None, 
         pslg = dict(vertices=verts, segments=segs, segment_markers=np.arange(len(segs)) + MARKER_OFFSET)
         if len(holes):
             pslg["holes"] = holes
-        out = triangle.triangulate(pslg, opts)
-        if callable(spacing):
-            out = _refine_to_size(out, spacing, min_angle, steiner_cap)
+        out = run_triangle(pslg, opts, spacing, min_angle, steiner_cap)
         source = out["segment_markers"].ravel() - MARKER_OFFSET
         points.append(out["vertices"])
         tris.append(out["triangles"] + offset)

@@ -51,12 +51,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
-import triangle
 from shapely.geometry import MultiPolygon, Polygon
 
 from .crs import project
 from .errors import EmptyGeometryError, InputError, OptionError, OverlapError, SnapWarning
-from .front import MARKER_OFFSET, _check_pslg, _refine_to_size, _subdivide, lattice_seeds
+from .front import MARKER_OFFSET, _check_pslg, _subdivide, lattice_seeds, run_triangle
 from .geometry import MAX_COORDINATE, REL_TOL, Domain, as_domain, validate
 from .mesh import Mesh
 from .messages import caller_level, pt
@@ -520,9 +519,7 @@ def triangulate(partition: Partition, min_angle: float = 30.0, max_area: float |
         if holes:
             pslg["holes"] = np.array(holes)
         opts = f"pq{min_angle:g}AS{steiner_cap}Q" + (f"a{max_area:.17g}" if max_area is not None else "")
-        out = triangle.triangulate(pslg, opts)
-        if callable(spacing):
-            out = _refine_to_size(out, spacing, min_angle, steiner_cap)
+        out = run_triangle(pslg, opts, spacing, min_angle, steiner_cap)
         points.append(out["vertices"])
         tris.append(out["triangles"] + offset)
         labels.append(np.rint(out["triangle_attributes"][:, 0]).astype(np.int64) - 1)

@@ -199,3 +199,23 @@ def test_needles_mesh_or_are_refused_before_the_front(front):
     mesh = autoquad.mesh([(0, 0), (1e-7, 0), (4, 1)], front=front, tolerance=0)  # tip 5.9e-9 rad
     assert scaled_jacobian(mesh.points, mesh.corners).min() > 0
     assert element_areas(mesh.points, mesh.corners).sum() == pytest.approx(5e-8, rel=1e-6)
+
+
+# fuzzed: 2e-8 across, 1.4e6 from the origin (Triangle failed on it in absolute coordinates)
+FAR_TINY = 'POLYGON ((1386333.0057626048 1386333.0057559228, 1386333.005754054 1386333.0057540506, 1386333.0057546494 1386333.0057547798, 1386333.005756163 1386333.00575741, 1386333.00575477 1386333.0057602332, 1386333.005748675 1386333.0057668844, 1386333.005752608 1386333.005757204, 1386333.0057539965 1386333.0057541223, 1386333.00574387 1386333.0057572413, 1386333.0057476 1386333.0057531432, 1386333.0057538417 1386333.005753948, 1386333.005754028 1386333.0057540245, 1386333.00575008 1386333.0057492233, 1386333.0057513374 1386333.005749441, 1386333.005754382 1386333.005753235, 1386333.0057547987 1386333.0057531733, 1386333.0057626048 1386333.0057559228))'
+
+
+def test_triangle_runs_in_an_exact_local_frame():
+    """Far from the origin Triangle works on coordinates translated exactly (Sterbenz), so the
+    front's coarse mesh exists and keeps the input vertices bit for bit; the element mesh is then
+    refused as finer than float64 resolves there, not a RuntimeError from Triangle."""
+    polygon = shapely.from_wkt(FAR_TINY)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MergeWarning)
+        domain = as_domain(polygon)
+    coarse = autoquad.coarse_mesh(domain)
+    given = shapely.get_coordinates(domain.polygon)
+    assert (np.isin(given.view(complex), coarse.points.view(complex))).all()
+    assert element_areas(coarse.points, coarse.corners).min() > 0
+    with pytest.raises(errors.ResolutionError, match="move the polygon near the origin"):
+        autoquad.mesh(domain)
