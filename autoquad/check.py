@@ -37,6 +37,7 @@ from .prepare import TOLERANCE, merge_distance
 __all__ = ["check", "corner_cross", "element_areas"]
 
 SHOWN = 5  # failing elements named in a message
+HANGING_SHARE = 1 / 16  # of the position tolerance: how close to an edge a node hangs on it
 
 
 def _where(mesh: Mesh, ids: np.ndarray) -> str:
@@ -163,14 +164,18 @@ def _check_edges(mesh: Mesh, tol: float):
 
 
 def _check_hanging(mesh: Mesh, boundary: np.ndarray, tol: float):
-    """No boundary node may lie inside a boundary edge (at an end is fine: parts may touch there)."""
+    """No boundary node may lie inside a boundary edge (at an end is fine: parts may touch there).
+
+    Inside means within HANGING_SHARE x ``tol`` of it: a T-junction's node lies on the edge up to
+    a few units in the last place, while the two sides of a thin crack or spike may come closer
+    than ``tol`` near its tip and are still apart."""
     if not len(boundary):
         return
     lines = shapely.linestrings(mesh.points[boundary])
     nodes = np.unique(boundary)
     pts = shapely.points(mesh.points[nodes])
     tree = shapely.STRtree(lines)
-    pi, li = tree.query(pts, predicate="dwithin", distance=tol)
+    pi, li = tree.query(pts, predicate="dwithin", distance=HANGING_SHARE * tol)
     node = nodes[pi]
     xy, ends = mesh.points[node], mesh.points[boundary[li]]
     inside = (np.linalg.norm(ends[:, 0] - xy, axis=1) > tol) & (np.linalg.norm(ends[:, 1] - xy, axis=1) > tol)

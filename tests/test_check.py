@@ -140,16 +140,17 @@ def test_small_elements_of_a_long_thin_domain_are_not_degenerate():
     autoquad.check(autoquad.Mesh(points, cells), domain=shapely.box(0, 0, 1e6, 1e-3))
 
 
-FAR_OFF = json.loads((pathlib.Path(__file__).parent / "data" / "far_off_polygons.json").read_text())["cases"]
+FUZZED = json.loads((pathlib.Path(__file__).parent / "data" / "fuzzed_polygons.json").read_text())["cases"]
 
 
-@pytest.mark.parametrize("case", FAR_OFF, ids=[f"{c['kind']}-{c['front']}-{i}" for i, c in enumerate(FAR_OFF)])
-def test_small_polygons_far_from_the_origin_mesh_and_pass_the_check(case):
-    """Fuzzed polygons 1e-11 to 1e-7 of their coordinates across: the check measures positions
-    against their own extent (or rounding), and nodes close in x but not in y are not duplicates."""
+@pytest.mark.parametrize("case", FUZZED, ids=[f"{c['kind']}-{c['front']}-{i}" for i, c in enumerate(FUZZED)])
+def test_fuzzed_polygons_mesh_and_pass_the_check(case):
+    """Polygons 1e-11 to 1e-7 of their coordinates across, and holes with thin spikes: the check
+    measures positions against the domain's own extent (or rounding), nodes close in x but not in
+    y are not duplicates, and the two sides of a thin crack are not hanging nodes."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", autoquad.errors.AutoquadWarning)
-        mesh = autoquad.mesh(np.array(case["ring"]), kind=case["kind"], front=case["front"], **case["options"])
+        mesh = autoquad.mesh(shapely.from_wkt(case["wkt"]), kind=case["kind"], front=case["front"], **case["options"])
     autoquad.check(mesh, full=True)
     assert element_areas(mesh.points, mesh.corners).sum() == pytest.approx(mesh.domain.area, rel=1e-6)
 
