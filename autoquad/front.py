@@ -30,7 +30,7 @@ import numpy as np
 import shapely
 import triangle
 
-from .errors import OptionError, SliverError
+from .errors import OptionError, ResolutionError, SliverError
 from .geometry import Domain, as_domain
 from .limits import refuse_pieces
 from .mesh import Mesh
@@ -230,16 +230,27 @@ def run_triangle(pslg: dict, opts: str, spacing, min_angle: float, steiner_cap: 
     """Triangle's output for ``pslg`` with switches ``opts`` (then refined to a graded ``spacing``),
     computed in a frame translated exactly to the vertices (:func:`_exact_origin`): every
     orientation test is the same as in the caller's frame, and a small domain far from the origin
-    keeps the precision its Steiner points need (Triangle ends the process when it runs out)."""
+    keeps the precision its Steiner points need. Where Triangle still fails (it runs out of
+    precision), a ResolutionError says so instead of Triangle's RuntimeError."""
     origin = _exact_origin(pslg["vertices"])
     moved = dict(pslg, vertices=pslg["vertices"] - origin)
     for key in ("holes", "regions"):
         if key in pslg:
             moved[key] = np.array(pslg[key], dtype=float)
             moved[key][:, :2] -= origin
-    out = triangle.triangulate(moved, opts)
-    if callable(spacing):
-        out = _refine_to_size(out, spacing, min_angle, steiner_cap, origin)
+    try:
+        out = triangle.triangulate(moved, opts)
+        if callable(spacing):
+            out = _refine_to_size(out, spacing, min_angle, steiner_cap, origin)
+    except RuntimeError as exc:
+        lo, hi = pslg["vertices"].min(axis=0), pslg["vertices"].max(axis=0)
+        at = 0.5 * (lo + hi)
+        raise ResolutionError(
+            f"expected a domain Triangle can triangulate in float64, got {exc} (Triangle) for the part "
+            f"spanning ({lo[0]:.10g}, {lo[1]:.10g}) to ({hi[0]:.10g}, {hi[1]:.10g}): features too fine "
+            f"for their coordinates; move the polygon near the origin or merge them (a larger tolerance=)",
+            (float(at[0]), float(at[1])),
+        ) from None
     out["vertices"] = out["vertices"] + origin
     return out
 

@@ -152,9 +152,10 @@ def refuse_unresolved(coarse, m, n, kind: str) -> None:
     m, n = np.broadcast_to(m, len(xy)).astype(float), np.broadcast_to(n, len(xy)).astype(float)
     length = np.linalg.norm(xy[:, [1, 2, 3, 0]] - xy, axis=2)  # (C, 4), edge k from corner k
     d1, d2 = xy[:, 2] - xy[:, 0], xy[:, 3] - xy[:, 1]
-    width = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / length.max(axis=1)
-    spacing = np.minimum((length / (order * np.stack([m, n, m, n], axis=1))).min(axis=1),
-                         width / (order * np.maximum(m, n)))
+    with np.errstate(divide="ignore", invalid="ignore"):  # a degenerate quad: spacing 0 or NaN, refused
+        width = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / length.max(axis=1)
+        spacing = np.minimum((length / (order * np.stack([m, n, m, n], axis=1))).min(axis=1),
+                             width / (order * np.maximum(m, n)))
     worst = int(np.argmin(spacing))
     if spacing[worst] >= RESOLVED * tol:
         return

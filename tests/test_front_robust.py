@@ -17,6 +17,7 @@ from autoquad.api import DEFAULT_FRONT, Plan
 from autoquad.check import element_areas
 from autoquad import errors
 from autoquad.errors import InputError, MergeWarning
+import autoquad.front as front_module
 from autoquad.front import _pslg
 from autoquad.geometry import as_domain
 from autoquad.smooth import scaled_jacobian
@@ -219,3 +220,13 @@ def test_triangle_runs_in_an_exact_local_frame():
     assert element_areas(coarse.points, coarse.corners).min() > 0
     with pytest.raises(errors.ResolutionError, match="move the polygon near the origin"):
         autoquad.mesh(domain)
+
+
+def test_a_triangle_failure_is_a_resolution_error_naming_the_part(monkeypatch):
+    """Triangle reports running out of precision as a bare RuntimeError; autoquad names it."""
+    def fail(*args, **kwargs):
+        raise RuntimeError("Triangulation failed")
+
+    monkeypatch.setattr(front_module.triangle, "triangulate", fail)
+    with pytest.raises(errors.ResolutionError, match=r"got Triangulation failed \(Triangle\) for the part spanning \(0, 0\) to \(2, 1\)"):
+        autoquad.mesh([(0, 0), (2, 0), (2, 1), (0, 1)])
