@@ -28,10 +28,10 @@ import shapely
 
 from .elements import element, sampled_det_j
 from .errors import AreaError, AutoquadError, ConformityError, ElementError
+from .geometry import Domain
 from .graph import components
 from .limits import POSITION_RTOL, position_tolerance
 from .mesh import LOCAL_EDGES, Mesh
-from .geometry import Domain
 from .prepare import TOLERANCE, merge_distance
 
 __all__ = ["check", "corner_cross", "element_areas"]
@@ -68,8 +68,6 @@ def element_areas(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """
     x, y = points[:, 0][corners.T], points[:, 1][corners.T]
     return 0.5 * ((x[2] - x[0]) * (y[3] - y[1]) - (y[2] - y[0]) * (x[3] - x[1]))
-
-
 
 
 def _bounds(points: np.ndarray, width: int = 256) -> tuple[np.ndarray, np.ndarray]:
