@@ -16,7 +16,7 @@ from .geometry import as_domain
 from .prepare import TOLERANCE
 from .elements import element
 from .lattice import lattice_mesh, lattice_size
-from .limits import default_max_elements, mesh_bytes, refuse_pieces, refuse_size, refuse_unresolved
+from .limits import default_max_elements, mesh_bytes, refuse_pieces
 from .mesh import Mesh
 from .partition import FRONTS as REGION_FRONTS
 from .partition import Partition, as_partition
@@ -97,11 +97,8 @@ class Plan:
         """
         limit = _max_elements(self.max_elements if max_elements is None else max_elements)
         how = f"{self.coarse.n_cells:,} coarse quads" + (f", {self.request}" if self.request else "")
-        if check:  # the element limit first: an absurd size is refused as too large
-            refuse_size(*self.size, self.kind, limit, how)
-            refuse_unresolved(self.coarse, self.m, self.n, self.kind)
         try:
-            result = lattice_mesh(self.coarse, self.m, self.n, self.kind, max_elements=limit, how=how)
+            result = lattice_mesh(self.coarse, self.m, self.n, self.kind, max_elements=limit, how=how, resolved=check)
             if check:
                 check_mesh(result)
         except MemoryError:

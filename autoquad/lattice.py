@@ -32,7 +32,7 @@ import numpy as np
 
 from .elements import element
 from .errors import OptionError
-from .limits import refuse_size
+from .limits import refuse_size, refuse_unresolved
 from .mesh import Mesh, directed_slots, edge_table
 
 __all__ = ["Lattice", "lattice_mesh", "lattice_size"]
@@ -61,11 +61,15 @@ class Lattice:
 
 
 def _compact_corners(mesh: Mesh):
-    """Corner points and quads renumbered 0..V-1 (drops higher-order nodes), and the old->new map."""
-    used, quads = np.unique(mesh.corners, return_inverse=True)
+    """Corner points and quads renumbered 0..V-1 (drops higher-order nodes), the old->new map,
+    and whether that is the identity (a quad4 mesh using every node: the mesh's own numbering)."""
+    corners = mesh.corners
+    if mesh.kind == "quad4" and np.bincount(corners.ravel(), minlength=mesh.n_points).all():
+        return mesh.points, corners.astype(np.int64, copy=False), np.arange(mesh.n_points), True
+    used, quads = np.unique(corners, return_inverse=True)
     remap = np.full(mesh.n_points, -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
-    return mesh.points[used], quads.reshape(-1, 4).astype(np.int64), remap
+    return mesh.points[used], quads.reshape(-1, 4).astype(np.int64), remap, False
 
 
 def _node_table(kind) -> np.ndarray:
@@ -105,12 +109,12 @@ def _ranks(counts: np.ndarray):
 def _prepare(mesh: Mesh, m, n):
     """Corner points and quads (see :func:`_compact_corners`), counts m, n (C,), the quads' edge
     table and the divisions of every coarse edge (raises OptionError where neighbours disagree)."""
-    corners_xy, quads, remap = _compact_corners(mesh)
+    corners_xy, quads, remap, same = _compact_corners(mesh)
     m = np.broadcast_to(np.asarray(m, dtype=np.int64), (len(quads),))
     n = np.broadcast_to(np.asarray(n, dtype=np.int64), (len(quads),))
     if len(quads) and (m.min() < 1 or n.min() < 1):
         raise OptionError(f"divisions: expected positive integers, got {min(m.min(), n.min())}")
-    table = edge_table(quads, len(corners_xy))
+    table = mesh.edge_table if same else edge_table(quads, len(corners_xy))  # the mesh's own is cached
     return corners_xy, quads, remap, m, n, table, _edge_counts(table, quads, m, n)
 
 
@@ -125,19 +129,24 @@ def _count(n_corners: int, m: np.ndarray, n: np.ndarray, steps: np.ndarray, kind
     return faces, vertices + (p - 1) * edges + (kind.n_nodes - 4 * p) * faces
 
 
-def lattice_mesh(mesh: Mesh, m, n, kind: str, *, max_elements: int | None = None, how: str = "") -> Mesh:
+def lattice_mesh(
+    mesh: Mesh, m, n, kind: str, *, max_elements: int | None = None, how: str = "", resolved: bool = False
+) -> Mesh:
     """Divide every corner quad of ``mesh`` into m x n elements of ``kind``.
 
     m, n: ints or (C,) int arrays, one per coarse quad (m along edges 0 and 2, n along 1 and 3).
     A mesh of more than ``max_elements`` elements (default: what fits in a quarter of the
     machine's memory) is refused before it is made (ElementLimitError; ``how`` says what the
-    counts came from, for its message).
+    counts came from, for its message); with ``resolved``, so is one whose nodes float64 cannot
+    tell apart at its coordinates (ResolutionError, :func:`autoquad.limits.refuse_unresolved`).
     """
     kind = element(kind)
     p = kind.order
     corners_xy, quads, remap, m, n, table, corner_steps = _prepare(mesh, m, n)
     n_quads, n_corners = len(quads), len(corners_xy)
     refuse_size(*_count(n_corners, m, n, corner_steps, kind), kind.name, max_elements, how)
+    if resolved:
+        refuse_unresolved(mesh, m, n, kind.name)
     steps = p * corner_steps
 
     # nodes inside coarse edges, lower corner id to higher
