@@ -164,7 +164,7 @@ def refuse_unresolved(coarse, m, n, kind: str) -> None:
         f"expected nodes at least {RESOLVED:g} x {tol:.3g} apart (what float64 resolves here: "
         f"{ROUNDING_ULPS} units in the last place of the largest coordinate, "
         f"{float(np.abs(coarse.points).max()):.6g}, or 1e-12 of the extent), got a plan of {kind} "
-        f"elements whose nodes would be {spacing[worst]:.3g} apart near ({at[0]:.10g}, {at[1]:.10g}); "
+        f"elements whose nodes would be {spacing[worst]:.3g} apart near ({at[0]:.15g}, {at[1]:.15g}); "
         f"move the polygon near the origin (subtract its centroid) or use a larger size or fewer divisions",
         (float(at[0]), float(at[1])),
     )
