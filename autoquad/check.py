@@ -169,11 +169,18 @@ def _check_hanging(mesh: Mesh, boundary: np.ndarray, tol: float):
     than ``tol`` near its tip and are still apart."""
     if not len(boundary):
         return
-    lines = shapely.linestrings(mesh.points[boundary])
+    # each edge less tol at either end (where a node is at the end, not inside): a node's own
+    # edges then lie outside its reach, so the tree measures only edges it may hang on
+    ends = mesh.points[boundary]  # (B, 2, 2)
+    along = ends[:, 1] - ends[:, 0]
+    length = np.linalg.norm(along, axis=1)
+    long = np.flatnonzero(length > 2 * tol)
+    step = along[long] * (tol / length[long])[:, None]
+    lines = shapely.linestrings(np.stack([ends[long, 0] + step, ends[long, 1] - step], axis=1))
     nodes = np.unique(boundary)
     pts = shapely.points(mesh.points[nodes])
-    tree = shapely.STRtree(lines)
-    pi, li = tree.query(pts, predicate="dwithin", distance=HANGING_SHARE * tol)
+    pi, li = shapely.STRtree(lines).query(pts, predicate="dwithin", distance=HANGING_SHARE * tol)
+    li = long[li]
     node = nodes[pi]
     xy, ends = mesh.points[node], mesh.points[boundary[li]]
     inside = (np.linalg.norm(ends[:, 0] - xy, axis=1) > tol) & (np.linalg.norm(ends[:, 1] - xy, axis=1) > tol)
