@@ -314,9 +314,15 @@ def _off_boundary(mesh: Mesh, domain, probes: np.ndarray, tol: float) -> np.ndar
         for k in range(3):
             off[k, tagged] = _segment_distance(probes[k][tagged], starts[flat], ends[flat]) > tol
     rest = np.flatnonzero(~tagged)
-    if len(rest):
+    if len(rest):  # against every input edge near it (a tree of the edges, not the whole boundary)
+        starts, ends, _ = _input_segments(domain)
         pts = shapely.points(probes[:, rest].reshape(-1, 2))
-        off[:, rest] = (shapely.distance(domain.boundary, pts) > tol).reshape(3, -1)
+        near, _ = shapely.STRtree(shapely.linestrings(np.stack([starts, ends], axis=1))).query(
+            pts, predicate="dwithin", distance=tol
+        )
+        on = np.zeros(len(pts), dtype=bool)
+        on[near] = True
+        off[:, rest] = ~on.reshape(3, -1)
     return off
 
 

@@ -165,3 +165,14 @@ def test_a_mesh_finer_than_its_coordinates_resolve_is_refused_before_building():
     assert abs(caught.value.point[0] - 1e10) < 0.2
     autoquad.check(autoquad.mesh(far, size=4e-3), full=True)
     autoquad.check(autoquad.mesh(shapely.box(0, 0, 0.2, 0.2), size=1e-3), full=True)
+
+
+def test_a_long_real_outline_checked_against_its_input_polygon():
+    """The Bronx (5,804 vertices) against the polygon it came from: every boundary probe is
+    measured against the input edges near it; the same outline moved by 2 ft is refused."""
+    path = pathlib.Path(__file__).resolve().parent.parent / "data" / "bronx-main.wkt"
+    given = shapely.from_wkt(path.read_text())
+    mesh = autoquad.mesh(given)
+    autoquad.check(mesh, domain=given)
+    with pytest.raises(ConformityError, match="on the domain's boundary"):
+        autoquad.check(mesh, domain=shapely.affinity.translate(given, 2.0, 0.0))
