@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-MACHINE_PATH = re.compile(r"(?<![\w.])/(?:work|home|root|Users|mnt|tmp)/[\w.-]+")
+ROOT_FOLDERS = ("work", "home", "root", "Users", "mnt", "tmp")  # top folders of one machine
+MACHINE_PATH = re.compile(r"(?<![\w.])/(?:" + "|".join(ROOT_FOLDERS) + r")/[\w.-]+")
 
 
 def _tracked_text_files() -> list[Path]:
@@ -28,5 +29,5 @@ def test_no_machine_paths_in_tracked_files():
 
 
 def test_the_pattern_finds_a_machine_path():
-    assert MACHINE_PATH.search("see " + "/work" + "/shared/seed/paper.txt")  # split: this file is tracked too
-    assert not MACHINE_PATH.search("see ../shared/seed/ and https://example.org/work/x")
+    assert MACHINE_PATH.search("see " + "/".join(["", ROOT_FOLDERS[0], "shared", "seed", "paper.txt"]))  # built: this file is tracked too
+    assert not MACHINE_PATH.search("see ../shared/seed/ and https://example.org" + "/".join(["", ROOT_FOLDERS[0], "x"]))
