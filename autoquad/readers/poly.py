@@ -55,6 +55,22 @@ class _Lines:
         self.i += 1
         return self.rows[self.i - 1]
 
+    def block(self, count: int, width: int, dtype) -> np.ndarray | None:
+        """The next ``count`` lines as a (count, width) array if every one holds ``width`` numbers
+        of ``dtype`` (one conversion for the whole section), else None with nothing consumed (the
+        caller then reads line by line and names the first bad one)."""
+        rows = [tokens for _, tokens in self.rows[self.i : self.i + count]]
+        if len(rows) < count or any(len(t) != width for t in rows):
+            return None
+        try:
+            table = np.array(rows, dtype=float).reshape(count, width)
+        except ValueError:
+            return None
+        if dtype is int and not (table == np.round(table)).all():
+            return None
+        self.i += count
+        return table
+
     def numbers(self, what: str, width: int, cast=float, at_least: int | None = None) -> tuple[int, list]:
         """One line of ``width`` numbers (``at_least`` .. width if given)."""
         line, tokens = self.next(what)
@@ -84,19 +100,31 @@ def read(path: Path, where: str | None = None) -> list[Feature]:
     else:
         vertices, base = _vertices(lines, n_vertices, dim, n_attr, n_markers)
     _, (n_segments, seg_markers) = lines.numbers("the segment header <#segments> <0|1>", 2, int)
-    segments = np.zeros((n_segments, 2), dtype=np.int64)
-    for k in range(n_segments):
-        line, row = lines.numbers(f"segment {k}: <segment #> <endpoint> <endpoint> [marker]", 3 + (seg_markers > 0), int, 3)
-        ends = np.array(row[1:3]) - base
-        if (ends < 0).any() or (ends >= len(vertices)).any():
-            raise ParseError(
-                f"{where}, line {line}: expected segment endpoints among the vertices {base}..{base + len(vertices) - 1}, "
-                f"got {row[1]} {row[2]}"
-            )
-        segments[k] = ends
+    segments = _segments(lines, n_segments, 3 + (seg_markers > 0), base, len(vertices))
     holes = _points(lines, "hole", 3, optional=False)
     regions = _points(lines, "region", 5, optional=True)
     return _features(path, where, vertices, segments, holes, regions)
+
+
+def _segments(lines: _Lines, n: int, width: int, base: int, n_vertices: int) -> np.ndarray:
+    """(n, 2) segment endpoints numbered from 0; a ParseError names the first bad line."""
+    table = lines.block(n, width, int) if n > 0 else None
+    if table is not None:
+        ends = table[:, 1:3].astype(np.int64) - base
+        if ((ends >= 0) & (ends < n_vertices)).all():
+            return ends
+        lines.i -= n  # an endpoint out of range: read again line by line to name it
+    segments = np.zeros((n, 2), dtype=np.int64)
+    for k in range(n):
+        line, row = lines.numbers(f"segment {k}: <segment #> <endpoint> <endpoint> [marker]", width, int, 3)
+        ends = np.array(row[1:3]) - base
+        if (ends < 0).any() or (ends >= n_vertices).any():
+            raise ParseError(
+                f"{lines.where}, line {line}: expected segment endpoints among the vertices {base}..{base + n_vertices - 1}, "
+                f"got {row[1]} {row[2]}"
+            )
+        segments[k] = ends
+    return segments
 
 
 def _vertices(lines: _Lines, n: int, dim: int, n_attr: int, n_markers: int):
@@ -105,6 +133,11 @@ def _vertices(lines: _Lines, n: int, dim: int, n_attr: int, n_markers: int):
             f"{lines.where}: expected the vertex header <#vertices> 2 <#attributes> <0|1>, got "
             f"{n} {dim} {n_attr} {n_markers}"
         )
+    table = lines.block(n, 3 + n_attr + n_markers, float) if n > 0 else None
+    if table is not None and np.isfinite(table[:, 1:3]).all() and table[0, 0] in (0, 1):
+        return table[:, 1:3].copy(), int(table[0, 0])
+    if table is not None:
+        lines.i -= n  # read again line by line to name what is wrong
     xy = np.zeros((n, 2))
     base = 0
     for k in range(n):
