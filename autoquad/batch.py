@@ -610,11 +610,13 @@ def run_batch(
             names = output_names(feats)
             todo, keys = _plan_run(feats, names, out, base, format, force, properties, max_elements, journal, results)
             done_before = len(results)
+            options_of = {task.feature.index: task.options for task in todo}
 
             def emit(r: Result) -> None:
                 if r.status == "ok":
+                    key = keys.get(r.index) or _digest(feats[r.index], options_of[r.index], format)
                     journal.add({
-                        "name": names[r.index], "key": keys[r.index],
+                        "name": names[r.index], "key": key,
                         "bytes": (out / r.output).stat().st_size, "n_elements": r.n_elements,
                         "n_nodes": r.n_nodes, "min_scaled_jacobian": r.min_scaled_jacobian, "seconds": r.seconds,
                         "prepared": r.prepared,
@@ -645,8 +647,10 @@ def run_batch(
 
 def _plan_run(feats, names, out: Path, base: dict, fmt: str, force: bool, properties: bool, max_elements: int,
               journal: _Journal, results: dict) -> tuple[list[_Task], dict[int, str]]:
-    """The tasks of the features to (re)do and their digests; the rows of the others (complete,
-    or with bad properties) go into ``results``."""
+    """The tasks of the features to (re)do, and the digests computed to find the complete ones
+    (only of features the journal has a line for: the others' digests wait until their outputs
+    are written, so that the workers start at once); the rows of the others (complete, or with bad
+    properties) go into ``results``."""
     todo: list[_Task] = []
     keys: dict[int, str] = {}
     for feat, name in zip(feats, names):
@@ -657,8 +661,10 @@ def _plan_run(feats, names, out: Path, base: dict, fmt: str, force: bool, proper
             _forget(task)
             results[feat.index] = Result(feat.index, feat.id, "failed", feat.source, error=exc)
             continue
-        keys[feat.index] = key = _digest(feat, opts, fmt)
-        line = None if force else journal.complete(name, key, Path(task.path))
+        line = None
+        if not force and name in journal.lines:
+            keys[feat.index] = key = _digest(feat, opts, fmt)
+            line = journal.complete(name, key, Path(task.path))
         if line is not None:
             results[feat.index] = Result(
                 feat.index, feat.id, "skipped", feat.source, n_elements=line["n_elements"],

@@ -451,6 +451,9 @@ def test_interrupt_in_process_removes_temporaries_and_the_rerun_resumes(tmp_path
 
 
 SCRIPT = """\
+import threading
+import time
+
 import autoquad
 import shapely
 
@@ -461,22 +464,24 @@ class Drawn:  # a class of this script's __main__
 
 with open("top-level-runs.txt", "a") as log:
     log.write("ran\\n")
+if THREAD:  # a caller running another thread: its workers are fresh interpreters, not forks
+    threading.Thread(target=time.sleep, args=(60,), daemon=True).start()
 items = [shapely.box(0, 0, 2, 1), "POLYGON ((0 0, 1 1, 1 0, 0 1, 0 0))", Drawn()]
 for r in autoquad.mesh_many(items, jobs=JOBS, kind="quad8"):
     print(r.status, r.n_elements if r.error is None else type(r.error).__name__, r.error)
 """
 
 
-@pytest.mark.parametrize("jobs", [1, 2])
-def test_a_plain_script_without_main_guard(tmp_path, jobs):
-    (tmp_path / "plain.py").write_text(SCRIPT.replace("JOBS", str(jobs)))
+@pytest.mark.parametrize("jobs, thread", [(1, False), (2, False), (2, True)])
+def test_a_plain_script_without_main_guard(tmp_path, jobs, thread):
+    (tmp_path / "plain.py").write_text(SCRIPT.replace("JOBS", str(jobs)).replace("THREAD", str(thread)))
     run = subprocess.run([sys.executable, "plain.py"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0 and "bootstrapping" not in run.stderr, run.stderr
     assert (tmp_path / "top-level-runs.txt").read_text() == "ran\n"  # workers never run the script
     rows = [line.split(" ", 2) for line in run.stdout.splitlines()]
     quads = str(autoquad.mesh(shapely.box(0, 0, 2, 1), kind="quad8").n_cells)
     assert [r[:2] for r in rows[:2]] == [["ok", quads], ["failed", "SelfIntersectionError"]]
-    if jobs == 1:
+    if jobs == 1 or (not thread and sys.platform.startswith("linux")):  # here, or in forks holding its class
         assert rows[2][:2] == ["ok", quads]
     else:  # it cannot be unpickled without the script: a clear error, not a dead worker
         assert rows[2][:2] == ["failed", "InputError"] and "jobs=1" in rows[2][2] and "Drawn" in rows[2][2]

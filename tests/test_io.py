@@ -239,3 +239,21 @@ def test_npz_is_stored_when_small_and_deflated_when_large(tmp_path):
     with zipfile.ZipFile(tmp_path / f"{large.n_cells}.npz") as zf:
         cells = zf.getinfo("cells.npy")
         assert cells.compress_size < cells.file_size / 3  # the connectivity compresses well
+
+
+def test_small_npz_holds_the_npy_files_numpy_writes_and_the_same_mesh_the_same_bytes(tmp_path):
+    import io
+    import zipfile
+
+    m = ninegon("quad9", 2)
+    first, second = aio.write(m, tmp_path / "a.npz"), aio.write(m, tmp_path / "b.npz")
+    assert first.read_bytes() == second.read_bytes()  # no time stamps: outputs depend on the mesh alone
+    with zipfile.ZipFile(first) as zf, np.load(first) as data:
+        assert zf.testzip() is None and sorted(zf.namelist()) == sorted(f"{k}.npy" for k in data.files)
+        for name in data.files:  # every entry byte for byte what np.lib.format.write_array writes
+            expected = io.BytesIO()
+            np.lib.format.write_array(expected, data[name], allow_pickle=False)
+            assert zf.read(f"{name}.npy") == expected.getvalue(), name
+        assert data["cells"].dtype == m.cells.dtype and np.array_equal(data["cells"], m.cells)
+        assert data["kind"].shape == () and str(data["kind"]) == "quad9"
+    assert not list(tmp_path.glob(".*.tmp"))

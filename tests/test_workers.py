@@ -1,8 +1,16 @@
-"""autoquad.workers: items that cannot travel get a clear status, a worker that cannot start an error."""
+"""autoquad.workers: items that cannot travel get a clear status, a worker that cannot start an error,
+forked or fresh."""
+
+import os
+import sys
+import threading
 
 import pytest
 
-from autoquad.workers import Workers, WorkerStartError
+from autoquad.errors import OptionError
+from autoquad.workers import Workers, WorkerStartError, can_fork
+
+STARTS = ["spawn", "fork"] if sys.platform.startswith("linux") else ["spawn"]
 
 
 class Unreadable:
@@ -12,8 +20,11 @@ class Unreadable:
         return int, ("not a number",)
 
 
-def test_every_item_gets_one_reply_whatever_fails():
+@pytest.mark.parametrize("start", STARTS)
+def test_every_item_gets_one_reply_whatever_fails(start):
     items = {
+        "pid": "__import__('os').getpid()",
+        "dies": "__import__('os')._exit(3)",  # kills its worker, then the fresh one it is retried in
         "sum": "1 + 1",
         "big": "sum(range(10**5))",
         "unsendable": lambda: 0,  # does not pickle here
@@ -21,9 +32,11 @@ def test_every_item_gets_one_reply_whatever_fails():
         "unreturnable": "memoryview(b'x')",  # its result does not pickle there
         "raises": "1 / 0",
     }
-    with Workers(2, "builtins:eval") as pool:
+    with Workers(2, "builtins:eval", start=start) as pool:
         replies = {key: (status, value) for key, status, value in pool.map(items)}
+        assert len(pool._workers) == 2  # the dead ones replaced
     assert replies.keys() == items.keys()
+    assert replies["dies"] == ("crashed", None) and replies["pid"][0] == "ok" and replies["pid"][1] != os.getpid()
     assert replies["sum"] == ("ok", 2) and replies["big"] == ("ok", sum(range(10**5)))
     expected = {
         "unsendable": "cannot be sent to a worker process",
@@ -35,7 +48,14 @@ def test_every_item_gets_one_reply_whatever_fails():
         assert replies[key][0] == "error" and replies[key][1].startswith(text), replies[key]
 
 
-def test_a_worker_that_cannot_start_is_an_error_not_a_crash_per_item():
+@pytest.mark.parametrize("start", STARTS)
+def test_a_worker_that_cannot_start_is_an_error_not_a_crash_per_item(start):
     with pytest.raises(WorkerStartError, match="expected it to start, got exit code 1"):
-        with Workers(1, "autoquad.no_such_module:run") as pool:
+        with Workers(1, "autoquad.no_such_module:run", start=start) as pool:
             list(pool.map({0: 1, 1: 2}))
+
+
+def test_forks_only_where_safe_and_refuses_an_unknown_start():
+    assert can_fork() == (sys.platform.startswith("linux") and threading.active_count() == 1)
+    with pytest.raises(OptionError, match="start: expected one of fork, spawn"):
+        Workers(1, "builtins:len", start="thread")

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import contextlib
+import itertools
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -57,10 +57,19 @@ def require_kind(kind: str, suffix: str, why: str = "") -> None:
         )
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+_TEMPORARIES = itertools.count()
+
+
+def _reserve(path: Path) -> Path:
+    """A new empty file ``.<name>.<pid>-<k>.tmp`` beside ``path``, made as a plain ``open(path, "w")``
+    would make it (0666 minus the umask, applied by the system)."""
+    while True:
+        tmp = path.with_name(f".{path.name}.{os.getpid()}-{next(_TEMPORARIES)}.tmp")
+        try:
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            return tmp
+        except FileExistsError:  # left by a killed process that had this process id
+            continue
 
 
 @contextlib.contextmanager
@@ -70,15 +79,13 @@ def atomic_path(path):
     The file gets the permissions a plain ``open(path, "w")`` would give (0666 minus the umask).
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
-    os.close(fd)
+    tmp = _reserve(path)
     try:
-        yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~_umask())
+        yield tmp
         os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def write_text(path, text: str) -> None:

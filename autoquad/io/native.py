@@ -13,9 +13,10 @@ existed read as one region "domain", files without ``crs`` with an unknown CRS.
 
 from __future__ import annotations
 
-import io
 import json
+import struct
 import zipfile
+import zlib
 
 import numpy as np
 
@@ -102,17 +103,41 @@ def write_npz(mesh, path) -> None:
 
 def _savez(path, arrays: dict) -> None:
     """An .npz archive of ``arrays``: deflated (zlib level 1) when they hold more than COMPRESS_FROM
-    bytes, else stored, and then made in memory and written at once (one write, not a seek and a
-    write for every array)."""
-    deflate = sum(a.nbytes for a in arrays.values()) > COMPRESS_FROM
-    with open(path, "wb") as f:
-        target = f if deflate else io.BytesIO()
-        with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED if deflate else zipfile.ZIP_STORED, compresslevel=1) as zf:
-            for name, array in arrays.items():
-                with zf.open(f"{name}.npy", "w", force_zip64=True) as entry:
-                    np.lib.format.write_array(entry, array, allow_pickle=False)
-        if not deflate:
-            f.write(target.getbuffer())
+    bytes, else stored, made in memory by :func:`_stored` and written at once."""
+    if sum(a.nbytes for a in arrays.values()) <= COMPRESS_FROM:
+        with open(path, "wb") as f:
+            f.write(_stored([(f"{name}.npy", _npy(array)) for name, array in arrays.items()]))
+        return
+    with open(path, "wb") as f, zipfile.ZipFile(f, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+        for name, array in arrays.items():
+            with zf.open(f"{name}.npy", "w", force_zip64=True) as entry:
+                np.lib.format.write_array(entry, array, allow_pickle=False)
+
+
+def _npy(array: np.ndarray) -> bytes:
+    """The .npy file of ``array`` (format 1.0, header padded to 64 bytes): the bytes
+    ``np.lib.format.write_array`` writes, in one call instead of a dozen writes."""
+    array = array if array.flags.c_contiguous else array.copy()
+    header = f"{{'descr': {np.lib.format.dtype_to_descr(array.dtype)!r}, 'fortran_order': False, 'shape': {array.shape!r}, }}"
+    header += " " * (63 - (len(header) + 10) % 64) + "\n"
+    return b"\x93NUMPY\x01\x00" + struct.pack("<H", len(header)) + header.encode("latin1") + array.tobytes()
+
+
+def _stored(files: list[tuple[str, bytes]]) -> bytes:
+    """A zip archive of ``files`` (name, data), stored (no compression), dated 1980-01-01 (so the
+    same mesh always gives the same bytes), below 4 GiB: the local headers and data, then the
+    central directory and its end record (PKWARE APPNOTE 4.3)."""
+    parts, central, offset = [], [], 0
+    for name, data in files:
+        encoded, crc, size = name.encode(), zlib.crc32(data), len(data)
+        local = struct.pack("<4s5H3L2H", b"PK\x03\x04", 20, 0, 0, 0, 33, crc, size, size, len(encoded), 0)
+        central.append(struct.pack("<4s6H3L5H2L", b"PK\x01\x02", 3 << 8 | 20, 20, 0, 0, 0, 33, crc, size, size,
+                                   len(encoded), 0, 0, 0, 0, 0o644 << 16, offset) + encoded)
+        parts += (local, encoded, data)
+        offset += len(local) + len(encoded) + size
+    directory = b"".join(central)
+    end = struct.pack("<4s4H2LH", b"PK\x05\x06", 0, 0, len(files), len(files), len(directory), offset, 0)
+    return b"".join(parts) + directory + end
 
 
 def read_npz(path) -> Mesh:
