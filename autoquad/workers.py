@@ -43,6 +43,7 @@ or interrupt to stop them, otherwise because they are idle and their teardown wo
 from __future__ import annotations
 
 import contextlib
+import gc
 import importlib
 import os
 import pickle
@@ -104,6 +105,20 @@ def _read_frame(stream) -> bytes | None:
     (size,) = HEADER.unpack(head)
     data = stream.read(size)
     return data if len(data) == size else None
+
+
+def _close_all_but(*keep: int) -> None:
+    """In a forked worker: close every descriptor the caller had open but the standard streams and
+    ``keep``, so that it holds none of the caller's files, locks (an output folder's), or other
+    workers' pipes (each worker sees the end of its own). The caller's objects are first frozen
+    out of the garbage collector: none of them, collected here, can close a descriptor this
+    worker has since reused."""
+    gc.freeze()
+    low = 3
+    for fd in sorted(keep):
+        os.closerange(low, fd)
+        low = fd + 1
+    os.closerange(low, os.sysconf("SC_OPEN_MAX"))
 
 
 def _describe(exc: BaseException) -> str:
@@ -286,11 +301,9 @@ class Workers:
         if pid:
             return pid
         code = 1
-        try:  # the worker: it holds no end of another worker's pipes, so each sees its own end
+        try:  # the worker
             signal.signal(signal.SIGINT, signal.SIG_IGN)  # already ignored when forked from the main thread
-            self._selector.close()
-            for w in self._workers:
-                w.close()
+            _close_all_but(inbox, outbox)
             os.dup2(2, 1)  # what the target prints goes to stderr
             serve(self.target, os.fdopen(inbox, "rb"), os.fdopen(outbox, "wb"))
             code = 0

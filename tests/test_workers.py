@@ -59,3 +59,14 @@ def test_forks_only_where_safe_and_refuses_an_unknown_start():
     assert can_fork() == (sys.platform.startswith("linux") and threading.active_count() == 1)
     with pytest.raises(OptionError, match="start: expected one of fork, spawn"):
         Workers(1, "builtins:len", start="thread")
+
+
+@pytest.mark.parametrize("start", STARTS)
+def test_workers_hold_none_of_the_callers_files(tmp_path, start):
+    held = os.open(tmp_path / "lock", os.O_RDWR | os.O_CREAT)  # e.g. the lock of an output folder
+    try:
+        with Workers(2, "builtins:eval", start=start) as pool:
+            replies = [(status, value) for _, status, value in pool.map({k: f"__import__('os').fstat({held})" for k in range(4)})]
+    finally:
+        os.close(held)
+    assert all(status == "error" and "Bad file descriptor" in value for status, value in replies), replies
