@@ -49,6 +49,7 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
+import shapely
 
 from .api import mesh as mesh_geometry
 from .errors import AutoquadError, AutoquadWarning, ElementLimitError, FormatError, InputError, OptionError
@@ -159,7 +160,11 @@ class Result:
     error                the exception of a failed feature
     seconds              meshing time (including the estimate and the checks)
     outline, crs         the meshed domain (shapely MultiPolygon) and its CRS, for
-                         :func:`autoquad.frames.to_geodataframe` (None unless meshed in this run)
+                         :func:`autoquad.frames.to_geodataframe` (None unless meshed in this run;
+                         a result travels from a worker with its outline as WKB, decoded for all
+                         results at once before mesh_many or run_batch returns them)
+    key                  run_batch: the digest of the feature, its options and the format, which
+                         the journal records for the output (None for other results)
     prepared             what preparing the input changed: merged (vertices), repaired,
                          simplified, area_change (autoquad.prepare.summary); None if it failed first
     """
@@ -178,6 +183,15 @@ class Result:
     outline: object = None
     crs: str | None = None
     prepared: dict | None = None
+    key: str | None = None
+
+    def __getstate__(self) -> dict:
+        """The pickle's state: the outline as WKB (one vectorised decode of every result's
+        later, in :func:`_decode_outlines`, instead of a shapely call per result in the parent)."""
+        state = dict(self.__dict__)
+        if isinstance(self.outline, shapely.Geometry):
+            state["outline"] = shapely.to_wkb(self.outline)
+        return state
 
     @property
     def ok(self) -> bool:
@@ -202,6 +216,15 @@ class _Task:
     options: dict
     max_elements: int
     path: str | None = None  # output file (run_batch); None keeps the mesh in the result (mesh_many)
+    format: str | None = None  # run_batch: the output's format, part of its digest
+
+
+def _decode_outlines(results) -> None:
+    """Outlines of results that came back from workers (WKB bytes) decoded in one shapely call."""
+    pending = [r for r in results if isinstance(r.outline, bytes)]
+    if pending:
+        for r, outline in zip(pending, shapely.from_wkb([r.outline for r in pending])):
+            r.outline = outline
 
 
 def _portable(exc: BaseException) -> Exception:
@@ -236,6 +259,7 @@ def _run_task(task: _Task) -> Result:
         if task.path is not None:
             write(made, task.path)
             result.output = Path(task.path).name
+            result.key = _digest(feat, task.options, task.format)
         else:
             result.mesh = made
         result.status = "ok"
@@ -432,6 +456,7 @@ def mesh_many(
             progress(len(results), len(tasks), r)
 
     _execute(tasks, jobs, dask, emit)
+    _decode_outlines(results.values())
     return [results[f.index] for f in feats]
 
 
@@ -608,15 +633,13 @@ def run_batch(
         try:
             feats = read(inputs) if is_frame(inputs) else read_features(inputs, layer=layer)
             names = output_names(feats)
-            todo, keys = _plan_run(feats, names, out, base, format, force, properties, max_elements, journal, results)
+            todo = _plan_run(feats, names, out, base, format, force, properties, max_elements, journal, results)
             done_before = len(results)
-            options_of = {task.feature.index: task.options for task in todo}
 
             def emit(r: Result) -> None:
                 if r.status == "ok":
-                    key = keys.get(r.index) or _digest(feats[r.index], options_of[r.index], format)
                     journal.add({
-                        "name": names[r.index], "key": key,
+                        "name": names[r.index], "key": r.key,
                         "bytes": (out / r.output).stat().st_size, "n_elements": r.n_elements,
                         "n_nodes": r.n_nodes, "min_scaled_jacobian": r.min_scaled_jacobian, "seconds": r.seconds,
                         "prepared": r.prepared,
@@ -637,6 +660,7 @@ def run_batch(
             journal.close()
             raise
         journal.close(keep=[names[f.index] for f in feats if results[f.index].ok])
+        _decode_outlines(results.values())
         summary = BatchSummary(
             [results[f.index] for f in feats], out,
             {**base, "format": format, "properties": properties, "max_elements": max_elements},
@@ -646,15 +670,13 @@ def run_batch(
 
 
 def _plan_run(feats, names, out: Path, base: dict, fmt: str, force: bool, properties: bool, max_elements: int,
-              journal: _Journal, results: dict) -> tuple[list[_Task], dict[int, str]]:
-    """The tasks of the features to (re)do, and the digests computed to find the complete ones
-    (only of features the journal has a line for: the others' digests wait until their outputs
-    are written, so that the workers start at once); the rows of the others (complete, or with bad
-    properties) go into ``results``."""
+              journal: _Journal, results: dict) -> list[_Task]:
+    """The tasks of the features to (re)do; the rows of the others (complete, or with bad
+    properties) go into ``results``. Digests are computed here only for the features the journal
+    has a line for; the others' where their outputs are written (in the workers, at once)."""
     todo: list[_Task] = []
-    keys: dict[int, str] = {}
     for feat, name in zip(feats, names):
-        task = _Task(feat, base, max_elements, str(out / f"{name}.{fmt}"))
+        task = _Task(feat, base, max_elements, str(out / f"{name}.{fmt}"), fmt)
         try:
             opts = _options_from(feat.properties, base, feat.source) if properties else base
         except OptionError as exc:
@@ -663,8 +685,7 @@ def _plan_run(feats, names, out: Path, base: dict, fmt: str, force: bool, proper
             continue
         line = None
         if not force and name in journal.lines:
-            keys[feat.index] = key = _digest(feat, opts, fmt)
-            line = journal.complete(name, key, Path(task.path))
+            line = journal.complete(name, _digest(feat, opts, fmt), Path(task.path))
         if line is not None:
             results[feat.index] = Result(
                 feat.index, feat.id, "skipped", feat.source, n_elements=line["n_elements"],
@@ -673,7 +694,7 @@ def _plan_run(feats, names, out: Path, base: dict, fmt: str, force: bool, proper
             )
             continue
         todo.append(replace(task, options=opts))
-    return todo, keys
+    return todo
 
 
 def _write_summary(summary: BatchSummary) -> None:

@@ -311,6 +311,10 @@ def test_results_do_not_depend_on_jobs(tmp_path, parcels_run):
     assert 0 < one.counts()["ok"] < len(feats) and two.counts() == one.counts()
     assert comparable_rows(tmp_path / "one") == comparable_rows(tmp_path / "two")
     assert_same_outputs(tmp_path / "one", tmp_path / "two")
+    for a, b in zip(one.results, two.results):  # outlines came back from the workers as geometries
+        assert (a.outline is None) == (b.outline is None) == (a.status == "failed")
+        assert a.outline is None or (isinstance(b.outline, shapely.Geometry) and a.outline.equals_exact(b.outline, 0))
+        assert a.key == b.key and (a.key is None) == (a.status == "failed")
 
 
 def test_properties_set_options_per_feature(tmp_path):
