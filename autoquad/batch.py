@@ -8,8 +8,9 @@ Guarantees:
 - One bad feature never stops a batch: every failure (autoquad errors, unexpected exceptions,
   a worker process dying in native code) becomes that feature's ``failed`` result.
 - ``jobs=1`` (the default; 0 too) meshes in this process; ``jobs=N`` (N >= 2) on N worker processes of
-  :mod:`autoquad.workers`, started once per call and warm for every feature; they never import the
-  caller's ``__main__``, so a plain script needs no ``if __name__ == "__main__":`` guard.
+  :mod:`autoquad.workers`, started once per call (forked, warm at once, where that is safe) and
+  warm for every feature; they never run the caller's ``__main__``, so a plain script needs no
+  ``if __name__ == "__main__":`` guard.
 - Outputs are written atomically (a temporary file in the output folder, then ``os.replace``).
   Once an output is written, the run appends a line to its journal ``OUT/.autoquad/done.jsonl``
   (output name, digest of the feature, its options and the format, the output's size, the
@@ -436,8 +437,9 @@ def mesh_many(
                   ``prepared`` (merged, repaired, simplified, area_change: summary columns), not warned
 
     With workers, each geometry travels as a pickle: an instance of a class defined in the
-    calling script cannot (it would need the script's ``__main__``) and fails with an InputError
-    that says to use jobs=1.
+    calling script travels to forked workers (Linux, a caller running no other thread) but not to
+    fresh interpreters (it would need the script's ``__main__``), where it fails with an
+    InputError that says to use jobs=1.
     """
     jobs = _check_jobs(jobs)
     options = _mesh_options(options)

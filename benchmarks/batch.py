@@ -14,22 +14,27 @@ and broken features), with the defaults of ``autoquad.mesh`` otherwise:
   feature (the floor of --jobs 2: what two cores of this shared machine give at that minute);
 - both with the default front and again with ``front="split"``;
 - the cost per feature of each step of a batch, in this process, on the countries;
-- worker start, the rerun of a complete folder, and how long Ctrl-C takes to stop a CLI batch.
+- the parent's CPU per feature in the --jobs 2 batches (what it takes from the two workers' cores);
+- worker start, forked (the default on Linux) and as fresh interpreters, a round trip, the rerun of
+  a complete folder, and how long Ctrl-C takes to stop a CLI batch.
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import multiprocessing
 import os
 import pickle
+import resource
 import signal
 import subprocess
 import sys
 import tempfile
 import time
 import warnings
+import zipfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -46,7 +51,7 @@ from autoquad.io._common import write_text  # noqa: E402
 from autoquad.io import native  # noqa: E402
 from autoquad.quality import corner_quality  # noqa: E402
 from autoquad.readers import read_features  # noqa: E402
-from autoquad.workers import Workers  # noqa: E402
+from autoquad.workers import Workers, can_fork  # noqa: E402
 
 COUNTRIES = ROOT / "data" / "countries.geojson"
 PARCELS = ROOT / "data" / "parcels.geojson"
@@ -61,11 +66,17 @@ def best(fn, repeat: int) -> float:
     return min(times)
 
 
+def _cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
 def batch_once(path: Path, jobs: int, options: dict):
+    """(seconds, summary, CPU seconds of this process) of one batch."""
     with tempfile.TemporaryDirectory() as out:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), _cpu()
         summary = run_batch([path], out, jobs=jobs, force=True, **options)
-        return time.perf_counter() - start, summary
+        return time.perf_counter() - start, summary, _cpu() - cpu
 
 
 def plain_loop(features, options: dict) -> float:
@@ -101,21 +112,46 @@ def throughput(repeat: int, options: dict) -> None:
           "autoquad.mesh, no files, in this process (peer 1) and in two forked processes at once (peer 2)")
     print(f"{'input':18s} {'features':>8s} {'ok':>4s} {'peer 1 /s':>9s} {'jobs 1 /s':>9s} {'of peer':>7s} "
           f"{'peer 2 /s':>9s} {'jobs 2 /s':>9s} {'of peer':>7s}")
+    parent = {}
     for path in (COUNTRIES, PARCELS):
         features = read_features([path])
-        peer = one = pair = two = float("inf")
+        peer = one = pair = two = parent[path.name] = float("inf")
         for _ in range(repeat):
             peer = min(peer, plain_loop(features, options))
-            seconds, summary = batch_once(path, 1, options)
+            seconds, summary, _ = batch_once(path, 1, options)
             one = min(one, seconds)
             _SHARED.update(features=features, options=options)
             with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) as pool:
                 list(pool.map(abs, [0, 1]))  # both started before the clock
                 pair = min(pair, two_plain_loops(features, options, pool))
-            two = min(two, batch_once(path, 2, options)[0])
+            seconds, _, cpu = batch_once(path, 2, options)
+            two, parent[path.name] = min(two, seconds), min(parent[path.name], cpu / len(features))
         n = len(features)
         print(f"{path.name:18s} {n:8d} {summary.counts()['ok']:4d} {n / peer:9.0f} {n / one:9.0f} {peer / one:7.2f} "
               f"{n / pair:9.0f} {n / two:9.0f} {pair / two:7.2f}")
+    print("the parent's CPU per feature in the --jobs 2 batches: "
+          + ", ".join(f"{name} {ms * 1e3:.2f} ms" for name, ms in parent.items()))
+
+
+def zipfile_stored(mesh, path) -> None:
+    """The .npz writer before: the same arrays stored through zipfile and np.lib.format.write_array,
+    one entry at a time."""
+    stored = native._savez
+
+    def entries(tmp, arrays):
+        with open(tmp, "wb") as f:
+            buffer = io.BytesIO()
+            with zipfile.ZipFile(buffer, "w", zipfile.ZIP_STORED) as zf:
+                for name, array in arrays.items():
+                    with zf.open(f"{name}.npy", "w", force_zip64=True) as entry:
+                        np.lib.format.write_array(entry, array, allow_pickle=False)
+            f.write(buffer.getbuffer())
+
+    native._savez = entries
+    try:
+        write(mesh, path)
+    finally:
+        native._savez = stored
 
 
 def savez_level6(mesh, path) -> None:
@@ -170,7 +206,7 @@ def per_feature(repeat: int, options: dict) -> None:
 
     steps = [
         ("read the GeoJSON (parent)", len(features), lambda: read_features([COUNTRIES])),
-        ("digest of feature + options (parent)", len(features), each(features, lambda k, f: _digest(f, options, "npz"))),
+        ("digest of feature + options", len(features), each(features, lambda k, f: _digest(f, options, "npz"))),
         ("pickle task + result (both ways)", len(tasks), each(tasks, lambda k, t: pickle.loads(pickle.dumps(t)))),
         ("", len(results), each(results, lambda k, r: pickle.loads(pickle.dumps(r)))),
         ("validate (as_domain)", len(domains), each(features[: len(domains)], lambda k, f: _try_domain(f))),
@@ -178,6 +214,7 @@ def per_feature(repeat: int, options: dict) -> None:
         ("min scaled Jacobian", len(meshes), each(meshes, lambda k, m: min_scaled_jacobian(m))),
         ("  before: corner_quality", len(meshes), each(meshes, lambda k, m: corner_quality(m.points[m.corners]))),
         ("write .npz (stored below 1 MiB)", len(meshes), writes("npz", write)),
+        ("  before: zipfile entry by entry", len(meshes), writes("entries", zipfile_stored)),
         ("  before: savez_compressed", len(meshes), writes("z", savez_level6)),
         ("journal line (parent)", len(results), journal),
         ("  before: a marker file", len(meshes), writes("marker", lambda m, path: write_text(path.with_suffix(".json"), "{}"))),
@@ -209,19 +246,23 @@ def _try_domain(feature):
 
 
 def workers(repeat: int) -> None:
-    """Start of two workers (until both are ready) and the round trip of a small item."""
+    """Start of two workers (until both have run an item), forked and fresh, and the round trip of
+    a small item."""
 
-    def start():
-        with Workers(2, "builtins:len") as pool:
-            list(pool.map({k: b"x" for k in range(2)}))
+    def start(how):
+        def run():
+            with Workers(2, "autoquad.batch:output_names", start=how) as pool:  # imports autoquad.batch
+                list(pool.map({k: [] for k in range(2)}))
+        return run
 
-    started = best(start, repeat)
+    forked = best(start("fork"), repeat) if can_fork() else float("nan")
+    fresh = best(start("spawn"), repeat)
     n = 2000
     with Workers(2, "builtins:len") as pool:
         list(pool.map({k: b"x" for k in range(2)}))
         trip = best(lambda: list(pool.map({k: b"x" * 200 for k in range(n)})), repeat) / n
-    print(f"\nworkers: two started and ready in {started:.2f} s; a 200-byte item's round trip "
-          f"{trip * 1e3:.3f} ms (two workers)")
+    print(f"\nworkers: two started and ready in {forked:.3f} s forked (the default here), {fresh:.2f} s as "
+          f"fresh interpreters; a 200-byte item's round trip {trip * 1e3:.3f} ms (two workers)")
 
 
 def rerun_and_interrupt(options: dict) -> None:
