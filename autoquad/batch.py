@@ -162,8 +162,8 @@ class Result:
     seconds              meshing time (including the estimate and the checks)
     outline, crs         the meshed domain (shapely MultiPolygon) and its CRS, for
                          :func:`autoquad.frames.to_geodataframe` (None unless meshed in this run;
-                         a result travels from a worker with its outline as WKB, decoded for all
-                         results at once before mesh_many or run_batch returns them)
+                         a worker's result travels with it as WKB bytes, which progress callbacks
+                         see, decoded for all results in one call before they are returned)
     key                  run_batch: the digest of the feature, its options and the format, which
                          the journal records for the output (None for other results)
     prepared             what preparing the input changed: merged (vertices), repaired,
@@ -185,14 +185,6 @@ class Result:
     crs: str | None = None
     prepared: dict | None = None
     key: str | None = None
-
-    def __getstate__(self) -> dict:
-        """The pickle's state: the outline as WKB (one vectorised decode of every result's
-        later, in :func:`_decode_outlines`, instead of a shapely call per result in the parent)."""
-        state = dict(self.__dict__)
-        if isinstance(self.outline, shapely.Geometry):
-            state["outline"] = shapely.to_wkb(self.outline)
-        return state
 
     @property
     def ok(self) -> bool:
@@ -277,8 +269,18 @@ def _forget(task: _Task) -> None:
         Path(task.path).unlink(missing_ok=True)
 
 
+def _run_remote(task: _Task) -> Result:
+    """_run_task in a worker process: the outline goes back as WKB, for :func:`_decode_outlines`
+    (one shapely call for all results in the parent instead of one per result, each run cold
+    between the workers' replies)."""
+    result = _run_task(task)
+    if isinstance(result.outline, shapely.Geometry):
+        result.outline = shapely.to_wkb(result.outline)
+    return result
+
+
 def _run_chunk(tasks: list[_Task]) -> list[Result]:
-    return [_run_task(t) for t in tasks]
+    return [_run_remote(t) for t in tasks]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -338,7 +340,7 @@ def _lost(task: _Task, why: str | None) -> Result:
     return Result(feat.index, feat.id, "failed", feat.source, error=error)
 
 
-TARGET = "autoquad.batch:_run_task"
+TARGET = "autoquad.batch:_run_remote"
 
 
 def _run_workers(tasks: list[_Task], pool: Workers, emit) -> None:
