@@ -47,7 +47,7 @@ import autoquad  # noqa: E402
 from autoquad.errors import AutoquadWarning  # noqa: E402
 from autoquad.batch import Result, _digest, _Journal, _Task, min_scaled_jacobian, run_batch  # noqa: E402
 from autoquad.io import write  # noqa: E402
-from autoquad.io._common import write_text  # noqa: E402
+from autoquad.io._common import atomic_path, write_text  # noqa: E402
 from autoquad.io import native  # noqa: E402
 from autoquad.quality import corner_quality  # noqa: E402
 from autoquad.readers import read_features  # noqa: E402
@@ -135,37 +135,20 @@ def throughput(repeat: int, options: dict) -> None:
 
 def zipfile_stored(mesh, path) -> None:
     """The .npz writer before: the same arrays stored through zipfile and np.lib.format.write_array,
-    one entry at a time."""
-    stored = native._savez
-
-    def entries(tmp, arrays):
-        with open(tmp, "wb") as f:
-            buffer = io.BytesIO()
-            with zipfile.ZipFile(buffer, "w", zipfile.ZIP_STORED) as zf:
-                for name, array in arrays.items():
-                    with zf.open(f"{name}.npy", "w", force_zip64=True) as entry:
-                        np.lib.format.write_array(entry, array, allow_pickle=False)
-            f.write(buffer.getbuffer())
-
-    native._savez = entries
-    try:
-        write(mesh, path)
-    finally:
-        native._savez = stored
+    one entry at a time, in a temporary file of atomic_path."""
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        buffer = io.BytesIO()
+        with zipfile.ZipFile(buffer, "w", zipfile.ZIP_STORED) as zf:
+            for name, array in native._arrays(mesh).items():
+                with zf.open(f"{name}.npy", "w", force_zip64=True) as entry:
+                    np.lib.format.write_array(entry, array, allow_pickle=False)
+        f.write(buffer.getbuffer())
 
 
 def savez_level6(mesh, path) -> None:
-    """The .npz writer before: the same arrays through numpy's savez_compressed (zlib level 6)."""
-    stored = native._savez
-    def level6(tmp, arrays):
-        with open(tmp, "wb") as f:
-            np.savez_compressed(f, **arrays)
-
-    native._savez = level6
-    try:
-        write(mesh, path)
-    finally:
-        native._savez = stored
+    """The .npz writer before that: the same arrays through numpy's savez_compressed (zlib level 6)."""
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        np.savez_compressed(f, **native._arrays(mesh))
 
 
 def per_feature(repeat: int, options: dict) -> None:

@@ -60,14 +60,13 @@ def require_kind(kind: str, suffix: str, why: str = "") -> None:
 _TEMPORARIES = itertools.count()
 
 
-def _reserve(path: Path) -> Path:
-    """A new empty file ``.<name>.<pid>-<k>.tmp`` beside ``path``, made as a plain ``open(path, "w")``
-    would make it (0666 minus the umask, applied by the system)."""
+def _create(path: Path) -> tuple[int, Path]:
+    """A new empty file ``.<name>.<pid>-<k>.tmp`` beside ``path``, open for writing, made as a plain
+    ``open(path, "w")`` would make it (0666 minus the umask, applied by the system); (fd, path)."""
     while True:
         tmp = path.with_name(f".{path.name}.{os.getpid()}-{next(_TEMPORARIES)}.tmp")
         try:
-            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
-            return tmp
+            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), tmp
         except FileExistsError:  # left by a killed process that had this process id
             continue
 
@@ -79,7 +78,8 @@ def atomic_path(path):
     The file gets the permissions a plain ``open(path, "w")`` would give (0666 minus the umask).
     """
     path = Path(path)
-    tmp = _reserve(path)
+    fd, tmp = _create(path)
+    os.close(fd)
     try:
         yield tmp
         os.replace(tmp, path)
@@ -88,10 +88,23 @@ def atomic_path(path):
         raise
 
 
+def write_bytes(path, data) -> None:
+    """Write ``data`` (bytes-like) to ``path`` atomically: one temporary file created, written and
+    renamed (three system calls fewer than :func:`atomic_path` and a writer of its own)."""
+    path = Path(path)
+    fd, tmp = _create(path)
+    try:
+        with open(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
 def write_text(path, text: str) -> None:
     """Write ``text`` to ``path`` atomically."""
-    with atomic_path(path) as tmp:
-        tmp.write_text(text, encoding="utf-8")
+    write_bytes(path, text.encode("utf-8"))
 
 
 def rows(fmt: str, array) -> str:

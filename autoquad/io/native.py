@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import FormatError
 from ..mesh import Mesh
-from ._common import atomic_path, write_text
+from ._common import atomic_path, write_bytes, write_text
 
 __all__ = ["write_npz", "read_npz", "write_json", "read_json"]
 
@@ -92,26 +92,27 @@ def _region_fields(record: dict) -> dict:
 
 
 def write_npz(mesh, path) -> None:
-    """Write ``mesh`` to ``path`` as a numpy .npz archive (see the module docstring)."""
+    """Write ``mesh`` to ``path`` as a numpy .npz archive (see the module docstring): stored when
+    its arrays hold at most COMPRESS_FROM bytes (made in memory by :func:`_stored`, written at
+    once), else deflated with zlib level 1."""
+    arrays = _arrays(mesh)
+    if sum(a.nbytes for a in arrays.values()) <= COMPRESS_FROM:
+        write_bytes(path, _stored([(f"{name}.npy", _npy(array)) for name, array in arrays.items()]))
+        return
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        with zipfile.ZipFile(f, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+            for name, array in arrays.items():
+                with zf.open(f"{name}.npy", "w", force_zip64=True) as entry:
+                    np.lib.format.write_array(entry, array, allow_pickle=False)
+
+
+def _arrays(mesh) -> dict[str, np.ndarray]:
+    """The arrays of the .npz archive of ``mesh``, by name."""
     record = _record(mesh)
     record["ring_names"] = np.array(record["ring_names"], dtype=str)
     record["region_names"] = np.array(record["region_names"], dtype=str)
     record["edge_names"] = json.dumps(record["edge_names"])
-    with atomic_path(path) as tmp:
-        _savez(tmp, {k: np.asarray(v) for k, v in record.items()})
-
-
-def _savez(path, arrays: dict) -> None:
-    """An .npz archive of ``arrays``: deflated (zlib level 1) when they hold more than COMPRESS_FROM
-    bytes, else stored, made in memory by :func:`_stored` and written at once."""
-    if sum(a.nbytes for a in arrays.values()) <= COMPRESS_FROM:
-        with open(path, "wb") as f:
-            f.write(_stored([(f"{name}.npy", _npy(array)) for name, array in arrays.items()]))
-        return
-    with open(path, "wb") as f, zipfile.ZipFile(f, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
-        for name, array in arrays.items():
-            with zf.open(f"{name}.npy", "w", force_zip64=True) as entry:
-                np.lib.format.write_array(entry, array, allow_pickle=False)
+    return {k: np.asarray(v) for k, v in record.items()}
 
 
 def _npy(array: np.ndarray) -> bytes:
