@@ -118,6 +118,18 @@ def _prepare(mesh: Mesh, m, n):
     return corners_xy, quads, remap, m, n, table, _edge_counts(table, quads, m, n)
 
 
+def _groups(m: np.ndarray, n: np.ndarray):
+    """(m, n, quads (Q,)) for every distinct pair of counts of m, n (C,)."""
+    wide = int(n.max(initial=0)) + 1
+    if int(m.max(initial=0)) * wide < 1 << 62:
+        keys, group_of = np.unique(m * wide + n, return_inverse=True)
+        pairs = [divmod(key, wide) for key in keys.tolist()]
+    else:  # counts beyond any buildable mesh; kept exact
+        pairs, group_of = np.unique(np.stack([m, n], axis=1), axis=0, return_inverse=True)
+    group_of = group_of.ravel()
+    return [(int(mu), int(nv), np.flatnonzero(group_of == g)) for g, (mu, nv) in enumerate(pairs)]
+
+
 def _count(n_corners: int, m: np.ndarray, n: np.ndarray, steps: np.ndarray, kind) -> tuple[int, int]:
     """Exact (elements, nodes) of the lattice (see :func:`lattice_size`), as Python integers."""
     if len(m) and int(m.max()) * int(n.max()) * 4 * len(m) * kind.n_nodes >= 1 << 62:
@@ -142,6 +154,8 @@ def lattice_mesh(
     """
     kind = element(kind)
     p = kind.order
+    if p == 1 and _undivided(mesh, m, n):
+        return _as_lattice(mesh, max_elements, how, resolved)
     corners_xy, quads, remap, m, n, table, corner_steps = _prepare(mesh, m, n)
     n_quads, n_corners = len(quads), len(corners_xy)
     refuse_size(*_count(n_corners, m, n, corner_steps, kind), kind.name, max_elements, how)
@@ -166,9 +180,7 @@ def lattice_mesh(
     next_id = n_corners + int(inner.sum())
     interior_xy = []
 
-    groups, group_of = np.unique(np.stack([m, n], axis=1), axis=0, return_inverse=True)
-    for g, (mu, nv) in enumerate(groups):
-        qs = np.flatnonzero(group_of.ravel() == g)
+    for mu, nv, qs in _groups(m, n):
         pu, pv = p * mu, p * nv
         grid = np.full((len(qs), pv + 1, pu + 1), -1, dtype=np.int64)
         q4 = quads[qs]
@@ -231,6 +243,25 @@ def lattice_mesh(
         crs=mesh.crs,
         lattice=Lattice(quads, m.copy(), n.copy(), remap[mesh.boundary_edges], mesh.boundary_ring, mesh.boundary_segment),
     )
+
+
+def _undivided(mesh: Mesh, m, n) -> bool:
+    """True if ``mesh`` is a quad4 mesh using every node and m = n = 1 everywhere: the lattice of
+    quad4 elements is then the mesh itself."""
+    return (
+        mesh.kind == "quad4" and bool((np.asarray(m) == 1).all() and (np.asarray(n) == 1).all())
+        and bool(np.bincount(mesh.cells.ravel(), minlength=mesh.n_points).all())
+    )
+
+
+def _as_lattice(mesh: Mesh, max_elements, how: str, resolved: bool) -> Mesh:
+    """``mesh`` (see :func:`_undivided`) as its own lattice mesh: the same arrays, with the record."""
+    ones = np.ones(mesh.n_cells, dtype=np.int64)
+    refuse_size(mesh.n_cells, mesh.n_points, "quad4", max_elements, how)
+    if resolved:
+        refuse_unresolved(mesh, ones, ones, "quad4")
+    record = Lattice(mesh.cells, ones, ones.copy(), mesh.boundary_edges, mesh.boundary_ring, mesh.boundary_segment)
+    return mesh.replace(lattice=record)
 
 
 def _fine_interfaces(mesh, remap, quads, n_corners, m, n, chains):

@@ -7,7 +7,7 @@ import shapely
 import autoquad
 from autoquad.check import element_areas
 from autoquad.errors import OptionError
-from conftest import NINEGON_POINTS, NINEGON_QUADS, NINEGON_RING, PAPER_MANUAL, QUADRILATERAL_RING
+from conftest import DOMAINS, NINEGON_POINTS, NINEGON_QUADS, NINEGON_RING, PAPER_MANUAL, QUADRILATERAL_RING
 
 KINDS = list(autoquad.KINDS)
 
@@ -171,3 +171,46 @@ def test_api_plan_size_equals_the_mesh_built(options):
     plan = autoquad.api.plan(NINEGON_RING, "quad17", **options)
     made = plan.build()
     assert plan.size == (made.n_cells, made.n_points)
+
+
+def _fields(mesh):
+    return {f: getattr(mesh, f) for f in ("points", "cells", "boundary_edges", "boundary_ring", "boundary_segment",
+                                         "coarse_cells", "regions", "interface_edges", "interface_regions",
+                                         "interface_segment")}
+
+
+@pytest.mark.parametrize("source", ["polygon", "regions"])
+def test_undivided_quad4_is_the_coarse_mesh_itself_as_the_general_lattice_makes_it(source, monkeypatch):
+    from autoquad import lattice
+
+    geometry = DOMAINS["l-shape-hole"] if source == "polygon" else [
+        shapely.box(0, 0, 1, 1), shapely.box(1, 0, 2, 1), shapely.box(0, 1, 2, 1.5)]
+    coarse = autoquad.coarse_mesh(geometry, smooth=True, regions=source == "regions")
+    assert lattice._undivided(coarse, 1, np.ones(coarse.n_cells, dtype=int))
+    fast = lattice.lattice_mesh(coarse, 1, 1, "quad4", resolved=True)
+    monkeypatch.setattr(lattice, "_undivided", lambda *args: False)
+    general = lattice.lattice_mesh(coarse, 1, 1, "quad4", resolved=True)
+    for name, value in _fields(general).items():
+        np.testing.assert_array_equal(getattr(fast, name), value, err_msg=name)
+    for name in ("quads", "m", "n", "boundary_edges", "boundary_ring", "boundary_segment"):
+        np.testing.assert_array_equal(getattr(fast.lattice, name), getattr(general.lattice, name), err_msg=name)
+    assert fast.region_names == general.region_names and fast.boundary_names == general.boundary_names
+    autoquad.check(fast, full=True)
+
+
+def test_edge_table_packed_sort_numbers_edges_as_the_stable_argsort_does():
+    from autoquad.mesh import edge_table
+
+    coarse = autoquad.coarse_mesh(DOMAINS["star40"], smooth=False)
+    fine = autoquad.refine(coarse, 3)
+    packed = edge_table(fine.corners, fine.n_points)
+    wide = edge_table(fine.corners, 1 << 40)  # keys of 2^80 do not fit: the argsort path
+    for name in ("edges", "cell_edges", "forward", "counts"):
+        np.testing.assert_array_equal(getattr(packed, name), getattr(wide, name), err_msg=name)
+    pairs = np.sort(fine.corners[:, [[0, 1], [1, 2], [2, 3], [3, 0]]], axis=2).reshape(-1, 2)
+    unique, counts = np.unique(pairs, axis=0, return_counts=True)
+    np.testing.assert_array_equal(packed.edges, unique)
+    np.testing.assert_array_equal(packed.counts, counts)
+    np.testing.assert_array_equal(packed.edges[packed.cell_edges].reshape(-1, 2), pairs)
+    np.testing.assert_array_equal(packed.forward, fine.corners < np.roll(fine.corners, -1, axis=1))
+
