@@ -53,6 +53,7 @@ does for boundary nodes; nodes where three or more regions meet stay fixed.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from dataclasses import KW_ONLY, dataclass, field
 from functools import cached_property
@@ -68,6 +69,8 @@ from .errors import OptionError
 __all__ = ["Mesh", "EdgeTable", "edge_table", "directed_slots"]
 
 LOCAL_EDGES = np.array([[0, 1], [1, 2], [2, 3], [3, 0]])
+LIGHT_FIELDS = frozenset({"points", "lattice", "domain", "snapped", "crs"})
+"""Fields :meth:`Mesh.replace` changes without validating the mesh again (points: same shape)."""
 REPR_TAGS = 6
 """Boundary tags named in ``repr(mesh)``; more are counted."""
 
@@ -404,7 +407,21 @@ class Mesh:
             changes.setdefault("interface_segment", None)
         if "lattice" not in changes and ({"points", "cells"} & set(changes)):
             changes["lattice"] = None
+        if set(changes) <= LIGHT_FIELDS and np.shape(changes.get("points", self.points)) == self.points.shape:
+            return self._light_replace(changes)
         return dataclasses.replace(self, **changes)
+
+    def _light_replace(self, changes: dict) -> "Mesh":
+        """:meth:`replace` of fields that no other field is checked against (LIGHT_FIELDS; points
+        of the same shape): the rest is not validated again and the edge table is kept."""
+        new = copy.copy(self)
+        for name, value in changes.items():
+            if name == "points":
+                value = _as_array(value, np.float64, 2, "points", 2)
+            elif name == "crs":
+                value = normalise(value, "Mesh.crs")
+            object.__setattr__(new, name, value)
+        return new
 
     def __repr__(self) -> str:
         names = self.boundary_names
