@@ -502,8 +502,10 @@ def check(mesh: Mesh, domain=None, rtol: float = 1e-9, *, full: bool = False, to
 # --------------------------------------------------------------------------------------------
 # the lattice proof
 
-PROOF_MIN_ELEMENTS = 1 << 16  # below this (or PROOF_MIN_DIVISION elements per coarse quad) the
-PROOF_MIN_DIVISION = 16  # full check is as fast: the proof's fixed cost is the coarse mesh's check
+PROOF_MIN_ELEMENTS = 1 << 12  # below this (or PROOF_MIN_DIVISION elements per coarse quad) the
+PROOF_MIN_DIVISION = 8  # full check is as fast: the proof's fixed cost is the coarse mesh's check
+# (measured: countries at divisions 2, 4 per quad: proof 6.5 ms, full 2.9; divisions 3: 6.3 and
+# 7.1; a 1e5 water2 at 12.5 per quad: 85 and 133 ms)
 
 
 def lattice_proof(mesh: Mesh, domain, tol: float, rtol: float, slack: float = 0.0) -> bool:

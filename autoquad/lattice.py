@@ -176,7 +176,6 @@ def lattice_mesh(
     elem_start = np.cumsum(n_elem) - n_elem
     cells = np.empty((int(n_elem.sum()), kind.n_nodes), dtype=np.int64)
     lat = np.asarray(kind.lattice)
-    chains = [[] for _ in range(4)]  # per local edge: (quads, corner chain (Qg, L+1)) per group
     next_id = n_corners + int(inner.sum())
     interior_xy = []
 
@@ -215,14 +214,11 @@ def lattice_mesh(
         cells[(elem_start[qs][:, None] + np.arange(mu * nv)).ravel()] = grid[:, rows, cols].reshape(
             -1, kind.n_nodes
         )
-        chains[0].append((qs, grid[:, 0, 0 : pu + 1 : p]))
-        chains[1].append((qs, grid[:, 0 : pv + 1 : p, pu]))
-        chains[2].append((qs, grid[:, pv, pu::-p]))
-        chains[3].append((qs, grid[:, pv::-p, 0]))
 
     points = np.concatenate([corners_xy, edge_xy, *interior_xy]) if n_quads else corners_xy
-    boundary = _fine_boundary(mesh, remap, table, n_corners, m, n, chains)
-    interface = _fine_interfaces(mesh, remap, quads, n_corners, m, n, chains)
+    sides = _Sides(quads, table, edge_start, steps, m, n, p)
+    boundary = _fine_boundary(mesh, remap, table, n_corners, sides)
+    interface = _fine_interfaces(mesh, remap, quads, n_corners, sides)
     return Mesh(
         points,
         cells,
@@ -264,7 +260,42 @@ def _as_lattice(mesh: Mesh, max_elements, how: str, resolved: bool) -> Mesh:
     return mesh.replace(lattice=record)
 
 
-def _fine_interfaces(mesh, remap, quads, n_corners, m, n, chains):
+@dataclass(frozen=True)
+class _Sides:
+    """What splitting a coarse quad's side into its fine corner edges needs: quads (C, 4), their
+    edge table, the first node inside every coarse edge (E,) and its lattice steps (E,), m, n (C,)
+    and the order p."""
+
+    quads: np.ndarray
+    table: object
+    edge_start: np.ndarray
+    steps: np.ndarray
+    m: np.ndarray
+    n: np.ndarray
+    p: int
+
+    def split(self, cell: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Fine corner edges (F, 2) along local edge ``local`` (E,) of coarse quads ``cell`` (E,), in
+        the quad's direction, side after side, and the number of pieces of each side (E,).
+
+        Corner j of c pieces (0 < j < c) is the node j p steps from the side's start: inside the
+        coarse edge e, at index j p - 1 from its lower corner where the quad runs e forwards, at
+        steps[e] - 1 - j p where it runs it backwards."""
+        pieces = np.where(local % 2 == 0, self.m[cell], self.n[cell])
+        side, j = _ranks(pieces + 1)  # chain position j = 0..c of every side
+        edge = self.table.cell_edges[cell, local][side]
+        forward = self.table.forward[cell, local][side]
+        inner = self.edge_start[edge] + np.where(forward, j * self.p - 1, self.steps[edge] - 1 - j * self.p)
+        start, end = self.quads[cell, local][side], self.quads[cell, (local + 1) % 4][side]
+        chain = np.where(j == 0, start, np.where(j == pieces[side], end, inner))
+        last = np.cumsum(pieces + 1) - 1  # every chain's end: no edge leaves it
+        leaves = np.ones(len(chain), dtype=bool)
+        leaves[last] = False
+        first = np.flatnonzero(leaves)
+        return np.stack([chain[first], chain[first + 1]], axis=1), pieces
+
+
+def _fine_interfaces(mesh, remap, quads, n_corners, sides: _Sides):
     """Split every coarse interface edge into its fine corner edges (first region still on the
     left), keeping its regions and segment."""
     ends = remap[mesh.interface_edges]
@@ -275,31 +306,11 @@ def _fine_interfaces(mesh, remap, quads, n_corners, m, n, chains):
             f"interface_edges: expected corner edges of the coarse quads with the first region on "
             f"their left, got interface edge {bad} {mesh.interface_edges[bad].tolist()}"
         )
-    edges, pieces = _split_edges(slot // 4, slot % 4, m, n, chains)
+    edges, pieces = sides.split(slot // 4, slot % 4)
     return edges, np.repeat(mesh.interface_regions, pieces, axis=0), np.repeat(mesh.interface_segment, pieces)
 
 
-def _split_edges(cell, local, m, n, chains):
-    """Fine corner edges (F, 2) along local edge ``local`` (E,) of coarse quads ``cell`` (E,), in the
-    quad's direction, and the number of pieces of each (E,); edges must be distinct."""
-    pieces = np.where(local % 2 == 0, m[cell], n[cell])
-    out_start = np.cumsum(pieces) - pieces
-    edges = np.empty((int(pieces.sum()), 2), dtype=np.int64)
-    slot_of = np.full((len(m), 4), -1, dtype=np.int64)
-    slot_of[cell, local] = np.arange(len(cell))
-    for side in range(4):
-        for qs, chain in chains[side]:
-            slot = slot_of[qs, side]
-            hit = slot >= 0
-            if not hit.any():
-                continue
-            c = chain[hit]
-            rows = out_start[slot[hit]][:, None] + np.arange(c.shape[1] - 1)
-            edges[rows.ravel()] = np.stack([c[:, :-1], c[:, 1:]], axis=-1).reshape(-1, 2)
-    return edges, pieces
-
-
-def _fine_boundary(mesh, remap, table, n_corners, m, n, chains):
+def _fine_boundary(mesh, remap, table, n_corners, sides: _Sides):
     """Split every coarse boundary edge into its fine corner edges, keeping ring and segment."""
     b = remap[mesh.boundary_edges]
     keys_all = table.edges[:, 0] * n_corners + table.edges[:, 1]
@@ -311,7 +322,7 @@ def _fine_boundary(mesh, remap, table, n_corners, m, n, chains):
     owner_cell, owner_local = np.nonzero(table.counts[table.cell_edges] == 1)
     owner = np.full((len(table.edges), 2), -1, dtype=np.int64)
     owner[table.cell_edges[owner_cell, owner_local]] = np.stack([owner_cell, owner_local], axis=1)
-    edges, pieces = _split_edges(owner[pos, 0], owner[pos, 1], m, n, chains)
+    edges, pieces = sides.split(owner[pos, 0], owner[pos, 1])
     return edges, np.repeat(mesh.boundary_ring, pieces), np.repeat(mesh.boundary_segment, pieces)
 
 

@@ -261,13 +261,18 @@ def test_a_stale_record_costs_only_the_full_check():
 
 def test_check_proves_large_lattice_meshes_without_the_full_check(monkeypatch):
     check_module = importlib.import_module("autoquad.check")  # the module (autoquad.check is the function)
-    big = autoquad.mesh(DOMAINS["ninegon"], divisions=45, check=False)  # 78,975 quad4
-    small = autoquad.mesh(DOMAINS["ninegon"], divisions=4, check=False)
-    assert big.n_cells >= check_module.PROOF_MIN_ELEMENTS > small.n_cells
+    ninegon = DOMAINS["ninegon"]
+    big = autoquad.mesh(ninegon, divisions=11, check=False)  # 121 elements a coarse quad
+    few = autoquad.mesh(ninegon, divisions=2, check=False)
+    fine_coarse = autoquad.mesh(ninegon, size=np.sqrt(shapely.Polygon(ninegon).area / 1e4), check=False)
+    per_quad = fine_coarse.n_cells / len(fine_coarse.lattice.quads)
+    assert big.n_cells >= check_module.PROOF_MIN_ELEMENTS > few.n_cells
+    assert fine_coarse.n_cells >= check_module.PROOF_MIN_ELEMENTS and per_quad < check_module.PROOF_MIN_DIVISION
     calls = []
     monkeypatch.setattr(check_module, "_full_check", lambda mesh, *args: calls.append(mesh.n_cells))
     autoquad.check(big)
     assert calls == [big.lattice.quads.shape[0]]  # only the coarse quads went through the full check
-    autoquad.check(small)
+    autoquad.check(few)
+    autoquad.check(fine_coarse)
     autoquad.check(big, full=True)
-    assert calls[1:] == [small.n_cells, big.n_cells]
+    assert calls[1:] == [few.n_cells, fine_coarse.n_cells, big.n_cells]
