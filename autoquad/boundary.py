@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .arrays import unique_ints
 from .elements import element
 from .errors import ConformityError, OptionError
 
@@ -118,8 +119,8 @@ def interface_pairs(mesh) -> tuple[np.ndarray, np.ndarray]:
     """The region pairs (T, 2) that touch, sorted, and the pair of each interface edge (I,)."""
     pair = np.asarray(mesh.interface_regions, dtype=np.int64).reshape(-1, 2)
     r = np.int64(max(len(mesh.region_names), 1))
-    keys, index = np.unique(pair[:, 0] * r + pair[:, 1], return_inverse=True)
-    return np.stack([keys // r, keys % r], axis=1), index.ravel()
+    keys, index = unique_ints(pair[:, 0] * r + pair[:, 1], inverse=True)
+    return np.stack([keys // r, keys % r], axis=1), index
 
 
 def interface_names(mesh) -> tuple[str, ...]:
@@ -222,6 +223,6 @@ def boundary(mesh, name: str) -> Boundary:
         edges = np.zeros((0, kind.order + 1), dtype=np.int64)
     inner = right >= 0
     return Boundary(
-        name, index, edges, np.unique(edges), left // 4, left % 4,
+        name, index, edges, unique_ints(edges), left // 4, left % 4,
         np.where(inner, right // 4, -1), np.where(inner, right % 4, -1),
     )

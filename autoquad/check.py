@@ -26,6 +26,7 @@ from functools import lru_cache
 import numpy as np
 import shapely
 
+from .arrays import unique_ints
 from .elements import element, sampled_det_j
 from .errors import AreaError, AutoquadError, ConformityError, ElementError
 from .geometry import Domain
@@ -177,7 +178,7 @@ def _check_hanging(mesh: Mesh, boundary: np.ndarray, tol: float):
     long = np.flatnonzero(length > 2 * tol)
     step = along[long] * (tol / length[long])[:, None]
     lines = shapely.linestrings(np.stack([ends[long, 0] + step, ends[long, 1] - step], axis=1))
-    nodes = np.unique(boundary)
+    nodes = unique_ints(boundary)
     pts = shapely.points(mesh.points[nodes])
     pi, li = shapely.STRtree(lines).query(pts, predicate="dwithin", distance=HANGING_SHARE * tol)
     li = long[li]
@@ -260,7 +261,7 @@ def _check_duplicates(mesh: Mesh, tol: float):
         return
     # neighbours in y within a chain may still be far apart in x; both nodes of every pair within
     # tol are among them, so the exact distance test needs only these suspects
-    suspects = np.unique(np.concatenate([ids[:-1][same], ids[1:][same]]))
+    suspects = unique_ints(np.concatenate([ids[:-1][same], ids[1:][same]]))
     points = shapely.points(mesh.points[suspects])
     i, j = shapely.STRtree(points).query(points, predicate="dwithin", distance=tol)
     a, b = suspects[i[i < j]], suspects[j[i < j]]

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .arrays import unique_ints
+
 __all__ = ["components"]
 
 
@@ -30,5 +32,5 @@ def components(n: int, a: np.ndarray, b: np.ndarray) -> tuple[int, np.ndarray]:
             if np.array_equal(grand, parent):
                 break
             parent = grand
-    roots, labels = np.unique(parent, return_inverse=True)
-    return len(roots), labels.reshape(-1)
+    roots, labels = unique_ints(parent, inverse=True)
+    return len(roots), labels

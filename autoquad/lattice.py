@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .arrays import unique_ints
 from .elements import element
 from .errors import OptionError
 from .limits import refuse_size, refuse_unresolved
@@ -66,7 +67,7 @@ def _compact_corners(mesh: Mesh):
     corners = mesh.corners
     if mesh.kind == "quad4" and np.bincount(corners.ravel(), minlength=mesh.n_points).all():
         return mesh.points, corners.astype(np.int64, copy=False), np.arange(mesh.n_points), True
-    used, quads = np.unique(corners, return_inverse=True)
+    used, quads = unique_ints(corners, inverse=True)
     remap = np.full(mesh.n_points, -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
     return mesh.points[used], quads.reshape(-1, 4).astype(np.int64), remap, False
@@ -122,7 +123,7 @@ def _groups(m: np.ndarray, n: np.ndarray):
     """(m, n, quads (Q,)) for every distinct pair of counts of m, n (C,)."""
     wide = int(n.max(initial=0)) + 1
     if int(m.max(initial=0)) * wide < 1 << 62:
-        keys, group_of = np.unique(m * wide + n, return_inverse=True)
+        keys, group_of = unique_ints(m * wide + n, inverse=True)
         pairs = [divmod(key, wide) for key in keys.tolist()]
     else:  # counts beyond any buildable mesh; kept exact
         pairs, group_of = np.unique(np.stack([m, n], axis=1), axis=0, return_inverse=True)

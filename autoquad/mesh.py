@@ -61,6 +61,7 @@ from typing import Any
 
 import numpy as np
 
+from .arrays import unique_ints
 from .boundary import Boundary, boundary, boundary_names, interface_names
 from .crs import normalise
 from .elements import element, kind_of_width
@@ -108,35 +109,20 @@ class EdgeTable:
 def edge_table(corners: np.ndarray, n_points: int | None = None) -> EdgeTable:
     """Edge table of quads given by their corner ids ``corners`` (M, 4).
 
-    Edges are numbered in the order of their keys lo * n + hi. One sort of the keys with the slot
-    (k * M + cell) in their low bits where that fits in int64 (several times faster than argsort),
-    else a stable argsort; ties keep slot order either way, so the numbering is the same.
+    Edges are numbered in the order of their keys lo * n + hi (:func:`autoquad.arrays.unique_ints`).
     """
     start = np.ascontiguousarray(np.asarray(corners, dtype=np.int64).T)  # (4, M): corner k of every cell
     m = start.shape[1]
     end = start[[1, 2, 3, 0]]
     forward = start < end
-    lo, hi = np.where(forward, start, end).ravel(), np.where(forward, end, start).ravel()  # slot k * M + cell
+    lo, hi = np.minimum(start, end), np.maximum(start, end)
     base = np.int64(n_points if n_points is not None else (int(start.max()) + 1 if m else 1))
-    keys = lo * base + hi
-    bits = max(int(4 * m - 1).bit_length(), 1)
-    if int(base) ** 2 << bits < 1 << 63:
-        packed = np.sort((keys << bits) | np.arange(4 * m))
-        order, ordered = packed & ((1 << bits) - 1), packed >> bits
-    else:
-        order = np.argsort(keys, kind="stable")
-        ordered = keys[order]
-    new_edge = np.empty(len(keys), dtype=bool)
-    new_edge[:1] = True
-    np.not_equal(ordered[1:], ordered[:-1], out=new_edge[1:])
-    inverse = np.empty(len(keys), dtype=np.int64)
-    inverse[order] = np.cumsum(new_edge) - 1
-    first = order[new_edge]  # one slot of every edge
+    keys, inverse = unique_ints(lo * base + hi, inverse=True)  # slot k * M + cell
     return EdgeTable(
-        edges=np.stack([lo[first], hi[first]], axis=1),
+        edges=np.stack([keys // base, keys % base], axis=1),
         cell_edges=np.ascontiguousarray(inverse.reshape(4, m).T),
         forward=np.ascontiguousarray(forward.T),
-        counts=np.diff(np.append(np.flatnonzero(new_edge), len(keys))),
+        counts=np.bincount(inverse, minlength=len(keys)),
     )
 
 

@@ -1,0 +1,51 @@
+"""Sort-based index algebra shared by the stages.
+
+``np.unique`` on this project's numpy (2.4) costs 5x to 20x one sort of the same integers (it
+hashes, then sorts; with ``return_inverse`` it argsorts): 0.75 ms against 0.04 ms for 8,000 node
+ids. The meshes here are made of such arrays, so the hot paths use these instead.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["sort_runs", "unique_ints"]
+
+
+def unique_ints(values, inverse: bool = False):
+    """Sorted distinct values (U,) of the integer array ``values`` (any shape, flattened), as
+    ``np.unique``; with ``inverse`` also the index into them of every value (N,)."""
+    flat = np.ravel(np.asarray(values, dtype=np.int64))
+    if not inverse:
+        ordered = np.sort(flat)
+        return ordered[_firsts(ordered)]
+    order, ordered, first = sort_runs(flat)
+    where = np.empty(len(flat), dtype=np.int64)
+    where[order] = np.cumsum(first) - 1
+    return ordered[first], where
+
+
+def sort_runs(keys: np.ndarray):
+    """The stable sort of int64 ``keys`` (N,): order (N,), keys[order] (N,), and where each run of
+    equal keys starts in it (N,) bool.
+
+    Positions are packed into the low bits of non-negative keys where that fits in int64 (one
+    plain sort, several times faster than an argsort), else a stable argsort; ties keep their
+    order either way.
+    """
+    bits = max(int(len(keys) - 1).bit_length(), 1)
+    if len(keys) and keys.min() >= 0 and int(keys.max()) < 1 << (62 - bits):
+        packed = np.sort((keys << bits) | np.arange(len(keys)))
+        order, ordered = packed & ((1 << bits) - 1), packed >> bits
+    else:
+        order = np.argsort(keys, kind="stable")
+        ordered = keys[order]
+    return order, ordered, _firsts(ordered)
+
+
+def _firsts(ordered: np.ndarray) -> np.ndarray:
+    """(N,) bool: True where a sorted array starts a run of equal values."""
+    first = np.empty(len(ordered), dtype=bool)
+    first[:1] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
+    return first
