@@ -143,23 +143,24 @@ def refuse_unresolved(coarse, m, n, kind: str) -> None:
     elements of ``kind`` puts nodes closer than RESOLVED position tolerances: along an edge
     (its length over order x divisions) or across a quad (its area over its longest edge, over
     order x the larger division), where the check could no longer tell them apart."""
-    xy = coarse.points[coarse.corners]  # (C, 4, 2)
-    if not len(xy):
+    corners = coarse.corners
+    if not len(corners):
         return
+    x, y = coarse.points[:, 0][corners], coarse.points[:, 1][corners]  # (C, 4)
     lo, hi = coarse.points.min(axis=0), coarse.points.max(axis=0)
-    tol = position_tolerance(float((hi - lo).max()), float(np.abs(coarse.points).max()))
+    tol = position_tolerance(float((hi - lo).max()), float(max(np.abs(lo).max(), np.abs(hi).max())))
     order = element(kind).order
-    m, n = np.broadcast_to(m, len(xy)).astype(float), np.broadcast_to(n, len(xy)).astype(float)
-    length = np.linalg.norm(xy[:, [1, 2, 3, 0]] - xy, axis=2)  # (C, 4), edge k from corner k
-    d1, d2 = xy[:, 2] - xy[:, 0], xy[:, 3] - xy[:, 1]
+    m, n = np.broadcast_to(m, len(x)), np.broadcast_to(n, len(x))
+    length = np.hypot(x[:, [1, 2, 3, 0]] - x, y[:, [1, 2, 3, 0]] - y)  # (C, 4), edge k from corner k
+    cross = (x[:, 2] - x[:, 0]) * (y[:, 3] - y[:, 1]) - (y[:, 2] - y[:, 0]) * (x[:, 3] - x[:, 1])
     with np.errstate(divide="ignore", invalid="ignore"):  # a degenerate quad: spacing 0 or NaN, refused
-        width = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / length.max(axis=1)
-        spacing = np.minimum((length / (order * np.stack([m, n, m, n], axis=1))).min(axis=1),
-                             width / (order * np.maximum(m, n)))
+        along = np.minimum(np.minimum(length[:, 0], length[:, 2]) / m, np.minimum(length[:, 1], length[:, 3]) / n)
+        across = 0.5 * np.abs(cross) / (length.max(axis=1) * np.maximum(m, n))
+        spacing = np.minimum(along, across) / order
     worst = int(np.argmin(spacing))
     if spacing[worst] >= RESOLVED * tol:
         return
-    at = xy[worst].mean(axis=0)
+    at = np.array([x[worst].mean(), y[worst].mean()])
     raise ResolutionError(
         f"expected nodes at least {RESOLVED:g} x {tol:.3g} apart (what float64 resolves here: "
         f"{ROUNDING_ULPS} units in the last place of the largest coordinate, "

@@ -22,6 +22,7 @@ impossible request is refused.
 from __future__ import annotations
 
 import argparse
+import copy
 import os
 import shutil
 import subprocess
@@ -121,6 +122,13 @@ def startup(repeat: int) -> None:
 # --- refiner and check at a million elements ----------------------------------------------------
 
 
+def uncached(mesh):
+    """A copy of ``mesh`` without its cached edge table: each timed check sorts the edges afresh."""
+    fresh = copy.copy(mesh)
+    fresh.__dict__.pop("edge_table", None)
+    return fresh
+
+
 def numpy_grid(n: int):
     """The peer: an n x n structured quad grid of the unit square in plain numpy."""
     x = np.linspace(0.0, 1.0, n + 1)
@@ -146,10 +154,10 @@ def refiner(elements: int, repeat: int) -> None:
             "build": lambda: lattice_mesh(coarse, n, n, kind),
             "unchecked": lambda: autoquad.mesh(NINEGON, kind=kind, divisions=n, check=False),
             "checked": lambda: autoquad.mesh(NINEGON, kind=kind, divisions=n),
-            "proof": lambda: autoquad.check(fine),
+            "proof": lambda: autoquad.check(uncached(fine)),
         }, repeat)
         build, unchecked, checked, proof = t["build"], t["unchecked"], t["checked"], t["proof"]
-        full = best(lambda: autoquad.check(fine, full=True), max(1, repeat // 2))
+        full = best(lambda: autoquad.check(uncached(fine), full=True), max(1, repeat // 2))
         peak = peak_bytes(lambda: autoquad.mesh(NINEGON, kind=kind, divisions=n))
         rows += [
             [f"refine + upgrade {kind}", f"{fine.n_cells:,}", f"{build:.3f}", f"{build / grid:.1f} x grid", "", ""],
@@ -176,19 +184,20 @@ def small(target: int, repeat: int, gmsh: bool) -> None:
         domain = autoquad.as_domain(poly)
         spacing = coarse_spacing(domain, size)
         plan = autoquad.plan(domain, size=size, front="pair")
-        fine = plan.build(check=False)
         t = best_of_each({
             "total": lambda: autoquad.mesh(poly, size=size, front="pair"),
             "validate": lambda: autoquad.as_domain(poly),
             "front": lambda: coarse_mesh(domain, front="pair", spacing=spacing, smooth=True),
             "build": lambda: plan.build(check=False),
-            "check": lambda: autoquad.check(fine),
+            "checked build": lambda: plan.build(),  # a new mesh each time: nothing cached
         }, repeat)
-        total, validate, front, build, check = t["total"], t["validate"], t["front"], t["build"], t["check"]
-        row = [name, f"{fine.n_cells:,}", f"{1e3 * total:.1f}", f"{1e3 * front:.1f}", f"{1e3 * (total - front):.1f}",
+        total, validate, front, build = t["total"], t["validate"], t["front"], t["build"]
+        check = t["checked build"] - build
+        elements = plan.size[0]
+        row = [name, f"{elements:,}", f"{1e3 * total:.1f}", f"{1e3 * front:.1f}", f"{1e3 * (total - front):.1f}",
                f"{1e3 * validate:.2f}", f"{1e3 * build:.1f}", f"{1e3 * check:.1f}"]
         if gmsh:
-            _, quads, seconds, _ = run_gmsh(poly, fine.n_cells)
+            _, quads, seconds, _ = run_gmsh(poly, elements)
             ratios.append(seconds / total)
             row += [f"{len(quads):,}", f"{1e3 * seconds:.0f}", f"{seconds / total:.0f}"]
         rows.append(row)
