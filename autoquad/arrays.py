@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["sort_runs", "unique_ints"]
+__all__ = ["pair_groups", "sort_runs", "unique_ints"]
 
 
 def unique_ints(values, inverse: bool = False):
@@ -23,6 +23,19 @@ def unique_ints(values, inverse: bool = False):
     where = np.empty(len(flat), dtype=np.int64)
     where[order] = np.cumsum(first) - 1
     return ordered[first], where
+
+
+def pair_groups(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int, np.ndarray]]:
+    """(a, b, members (G,)) for every distinct pair of the non-negative int arrays a, b (N,), in
+    sorted order of the pairs: one integer key a * (max b + 1) + b, exact as long as it fits."""
+    wide = int(b.max(initial=0)) + 1
+    if int(a.max(initial=0)) * wide < 1 << 62:
+        keys, group_of = unique_ints(a * wide + b, inverse=True)
+        pairs = [divmod(key, wide) for key in keys.tolist()]
+    else:  # beyond any buildable mesh; exact all the same
+        pairs, group_of = np.unique(np.stack([a, b], axis=1), axis=0, return_inverse=True)
+        pairs, group_of = pairs.tolist(), group_of.ravel()
+    return [(int(x), int(y), np.flatnonzero(group_of == g)) for g, (x, y) in enumerate(pairs)]
 
 
 def sort_runs(keys: np.ndarray):

@@ -26,7 +26,7 @@ from functools import lru_cache
 import numpy as np
 import shapely
 
-from .arrays import unique_ints
+from .arrays import pair_groups, unique_ints
 from .elements import element, sampled_det_j
 from .errors import AreaError, AutoquadError, ConformityError, ElementError
 from .geometry import Domain
@@ -573,9 +573,8 @@ def lattice_proof(mesh: Mesh, domain, tol: float, rtol: float, slack: float = 0.
     sides = _SideStore(table, steps)
     used = np.zeros(mesh.n_points, dtype=bool)
     total_area = 0.0
-    groups, group_of = np.unique(np.stack([m, n], axis=1), axis=0, return_inverse=True)
-    for g, (mu, nv) in enumerate(groups.tolist()):
-        qs = np.flatnonzero(group_of.ravel() == g)
+    groups = pair_groups(m, n)
+    for mu, nv, qs in groups:
         if len(groups) == 1:
             c = mesh.cells.reshape(len(qs), nv, mu, kind.n_nodes)
         else:

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arrays import unique_ints
+from .arrays import pair_groups, unique_ints
 from .elements import element
 from .errors import OptionError
 from .limits import refuse_size, refuse_unresolved
@@ -119,18 +119,6 @@ def _prepare(mesh: Mesh, m, n):
     return corners_xy, quads, remap, m, n, table, _edge_counts(table, quads, m, n)
 
 
-def _groups(m: np.ndarray, n: np.ndarray):
-    """(m, n, quads (Q,)) for every distinct pair of counts of m, n (C,)."""
-    wide = int(n.max(initial=0)) + 1
-    if int(m.max(initial=0)) * wide < 1 << 62:
-        keys, group_of = unique_ints(m * wide + n, inverse=True)
-        pairs = [divmod(key, wide) for key in keys.tolist()]
-    else:  # counts beyond any buildable mesh; kept exact
-        pairs, group_of = np.unique(np.stack([m, n], axis=1), axis=0, return_inverse=True)
-    group_of = group_of.ravel()
-    return [(int(mu), int(nv), np.flatnonzero(group_of == g)) for g, (mu, nv) in enumerate(pairs)]
-
-
 def _count(n_corners: int, m: np.ndarray, n: np.ndarray, steps: np.ndarray, kind) -> tuple[int, int]:
     """Exact (elements, nodes) of the lattice (see :func:`lattice_size`), as Python integers."""
     if len(m) and int(m.max()) * int(n.max()) * 4 * len(m) * kind.n_nodes >= 1 << 62:
@@ -180,7 +168,7 @@ def lattice_mesh(
     next_id = n_corners + int(inner.sum())
     interior_xy = []
 
-    for mu, nv, qs in _groups(m, n):
+    for mu, nv, qs in pair_groups(m, n):
         pu, pv = p * mu, p * nv
         grid = np.full((len(qs), pv + 1, pu + 1), -1, dtype=np.int64)
         q4 = quads[qs]

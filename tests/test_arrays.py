@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from autoquad.arrays import sort_runs, unique_ints
+from autoquad.arrays import pair_groups, sort_runs, unique_ints
 
 
 @pytest.mark.parametrize("low, high, shape", [
@@ -28,3 +28,17 @@ def test_sort_runs_is_a_stable_sort_with_run_starts(high):
     np.testing.assert_array_equal(order, np.argsort(keys, kind="stable"))
     np.testing.assert_array_equal(ordered, keys[order])
     np.testing.assert_array_equal(first, np.r_[True, ordered[1:] != ordered[:-1]])
+
+
+@pytest.mark.parametrize("high", [9, 2**40])  # one int key, and pairs beyond it
+def test_pair_groups_lists_every_distinct_pair_once_with_its_members(high):
+    rng = np.random.default_rng(5)
+    a, b = rng.integers(1, high, size=300), rng.integers(1, high, size=300)
+    b[3:100] = b[3]  # shared counts
+    b[:3] = high - 1
+    groups = pair_groups(a, b)
+    assert [(x, y) for x, y, _ in groups] == sorted({(int(x), int(y)) for x, y in zip(a, b)})
+    members = np.concatenate([ids for _, _, ids in groups])
+    np.testing.assert_array_equal(np.sort(members), np.arange(300))
+    for x, y, ids in groups:
+        assert (a[ids] == x).all() and (b[ids] == y).all()
