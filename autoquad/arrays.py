@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["pair_groups", "sort_runs", "unique_ints"]
+__all__ = ["pair_groups", "ranks", "sort_runs", "unique_ints"]
 
 
 def unique_ints(values, inverse: bool = False):
@@ -36,6 +36,14 @@ def pair_groups(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int, np.ndarray
         pairs, group_of = np.unique(np.stack([a, b], axis=1), axis=0, return_inverse=True)
         pairs, group_of = pairs.tolist(), group_of.ravel()
     return [(int(x), int(y), np.flatnonzero(group_of == g)) for g, (x, y) in enumerate(pairs)]
+
+
+def ranks(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For groups of sizes ``counts`` (G,): the group (N,) and the rank within it (N,) of every
+    member, N = counts.sum(), groups one after the other."""
+    group = np.repeat(np.arange(len(counts)), counts)
+    starts = np.cumsum(counts) - counts
+    return group, np.arange(len(group)) - starts[group]
 
 
 def sort_runs(keys: np.ndarray):

@@ -33,6 +33,7 @@ from .geometry import Domain
 from .graph import components
 from .limits import POSITION_RTOL, position_tolerance
 from .mesh import LOCAL_EDGES, Mesh
+from .near import near_segments, segment_distance
 from .prepare import TOLERANCE, merge_distance
 
 __all__ = ["check", "corner_cross", "element_areas"]
@@ -177,10 +178,8 @@ def _check_hanging(mesh: Mesh, boundary: np.ndarray, tol: float):
     length = np.linalg.norm(along, axis=1)
     long = np.flatnonzero(length > 2 * tol)
     step = along[long] * (tol / length[long])[:, None]
-    lines = shapely.linestrings(np.stack([ends[long, 0] + step, ends[long, 1] - step], axis=1))
     nodes = unique_ints(boundary)
-    pts = shapely.points(mesh.points[nodes])
-    pi, li = shapely.STRtree(lines).query(pts, predicate="dwithin", distance=HANGING_SHARE * tol)
+    pi, li = near_segments(mesh.points[nodes], ends[long, 0] + step, ends[long, 1] - step, HANGING_SHARE * tol)
     li = long[li]
     node = nodes[pi]
     xy, ends = mesh.points[node], mesh.points[boundary[li]]
@@ -288,13 +287,6 @@ def _input_segments(domain):
     return np.concatenate([r[:-1] for r in rings]), np.concatenate([r[1:] for r in rings]), offsets
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(P,) distance of points p (P, 2) to segments a -> b (P, 2)."""
-    ab = b - a
-    t = np.clip(((p - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), np.finfo(float).tiny), 0.0, 1.0)
-    return np.linalg.norm(p - a - t[:, None] * ab, axis=1)
-
-
 def _off_boundary(mesh: Mesh, domain, probes: np.ndarray, tol: float) -> np.ndarray:
     """(3, B) True where a probe (ends and midpoint of each boundary edge) is off the boundary.
 
@@ -313,15 +305,12 @@ def _off_boundary(mesh: Mesh, domain, probes: np.ndarray, tol: float) -> np.ndar
             tagged[tagged] = seg[tagged] < ring_len
         flat = offsets[ring[tagged]] + seg[tagged]
         for k in range(3):
-            off[k, tagged] = _segment_distance(probes[k][tagged], starts[flat], ends[flat]) > tol
+            off[k, tagged] = segment_distance(probes[k][tagged], starts[flat], ends[flat]) > tol
     rest = np.flatnonzero(~tagged)
     if len(rest):  # against every input edge near it (a tree of the edges, not the whole boundary)
         starts, ends, _ = _input_segments(domain)
-        pts = shapely.points(probes[:, rest].reshape(-1, 2))
-        near, _ = shapely.STRtree(shapely.linestrings(np.stack([starts, ends], axis=1))).query(
-            pts, predicate="dwithin", distance=tol
-        )
-        on = np.zeros(len(pts), dtype=bool)
+        near, _ = near_segments(probes[:, rest].reshape(-1, 2), starts, ends, tol)
+        on = np.zeros(3 * len(rest), dtype=bool)
         on[near] = True
         off[:, rest] = ~on.reshape(3, -1)
     return off

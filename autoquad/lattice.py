@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arrays import pair_groups, unique_ints
+from .arrays import pair_groups, ranks, unique_ints
 from .elements import element
 from .errors import OptionError
 from .limits import refuse_size, refuse_unresolved
@@ -100,13 +100,6 @@ def _edge_counts(table, quads, cu, cv):
     return counts
 
 
-def _ranks(counts: np.ndarray):
-    """For groups of sizes ``counts``: group id and rank within group of every member."""
-    group = np.repeat(np.arange(len(counts)), counts)
-    starts = np.cumsum(counts) - counts
-    return group, np.arange(len(group)) - starts[group]
-
-
 def _prepare(mesh: Mesh, m, n):
     """Corner points and quads (see :func:`_compact_corners`), counts m, n (C,), the quads' edge
     table and the divisions of every coarse edge (raises OptionError where neighbours disagree)."""
@@ -155,7 +148,7 @@ def lattice_mesh(
     # nodes inside coarse edges, lower corner id to higher
     inner = steps - 1
     edge_start = n_corners + np.cumsum(inner) - inner
-    e, k = _ranks(inner)
+    e, k = ranks(inner)
     t = ((k + 1) / steps[e])[:, None]
     lo, hi = table.edges[e, 0], table.edges[e, 1]
     edge_xy = corners_xy[lo] * (1.0 - t) + corners_xy[hi] * t
@@ -271,7 +264,7 @@ class _Sides:
         coarse edge e, at index j p - 1 from its lower corner where the quad runs e forwards, at
         steps[e] - 1 - j p where it runs it backwards."""
         pieces = np.where(local % 2 == 0, self.m[cell], self.n[cell])
-        side, j = _ranks(pieces + 1)  # chain position j = 0..c of every side
+        side, j = ranks(pieces + 1)  # chain position j = 0..c of every side
         edge = self.table.cell_edges[cell, local][side]
         forward = self.table.forward[cell, local][side]
         inner = self.edge_start[edge] + np.where(forward, j * self.p - 1, self.steps[edge] - 1 - j * self.p)
