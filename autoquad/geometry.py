@@ -85,6 +85,7 @@ from .errors import (
 )
 from .messages import pt as _pt
 from .messages import short as _short
+from .near import near_segments
 from .prepare import TOLERANCE, Prepared, prepare
 from .readers import Feature, read_feature, read_geometry
 
@@ -580,9 +581,8 @@ def _check_clearance(polys: list[Polygon], by_part: list[list[_Ring]]) -> None:
     it touches it exactly; no two parts closer than that unless they touch."""
     arr = np.array(polys)
     sizes = np.array([_scale(shapely.get_coordinates(p)) for p in polys])
-    clearance = shapely.minimum_clearance(arr)
-    for p in np.flatnonzero(clearance < REL_TOL * sizes).tolist():
-        _check_near_misses(p, by_part[p], REL_TOL * sizes[p])
+    for p, rings in enumerate(by_part):
+        _check_near_misses(p, rings, REL_TOL * sizes[p])
     if len(polys) > 1:
         tol = REL_TOL * float(sizes.max())
         i, j = shapely.STRtree(arr).query(arr, predicate="dwithin", distance=tol)
@@ -607,15 +607,17 @@ def _check_near_misses(p: int, rings: list[_Ring], tol: float) -> None:
     after = np.concatenate([np.roll(np.arange(len(r.xy)), -1) for r in rings]) + np.repeat(
         np.cumsum([0] + [len(r.xy) for r in rings[:-1]]), [len(r.xy) for r in rings]
     )
-    points = shapely.points(xy)
-    edges = shapely.linestrings(np.stack([xy, xy[after]], axis=1))
-    vertex, edge = shapely.STRtree(edges).query(points, predicate="dwithin", distance=tol)
+    vertex, edge = near_segments(xy, xy, xy[after], tol)
     own = (vertex == edge) | (vertex == after[edge])
     vertex, edge = vertex[~own], edge[~own]
-    miss = ~shapely.intersects(points[vertex], edges[edge])
-    vertex, edge = vertex[miss], edge[miss]
-    dist = shapely.distance(points[vertex], edges[edge])
     short = np.flatnonzero(np.hypot(*(xy[after] - xy).T) < tol)
+    if not len(vertex) and not len(short):
+        return
+    points = shapely.points(xy[vertex])
+    edges = shapely.linestrings(np.stack([xy[edge], xy[after[edge]]], axis=1))
+    miss = ~shapely.intersects(points, edges)
+    vertex, edge = vertex[miss], edge[miss]
+    dist = shapely.distance(points[miss], edges[miss])
     vertex, edge = np.r_[vertex, after[short]], np.r_[edge, short]
     dist = np.r_[dist, np.hypot(*(xy[after[short]] - xy[short]).T)]
     if not len(dist):

@@ -1,13 +1,13 @@
-"""Points near segments, in numpy: the proximity query of the check.
+"""Points near segments, in numpy: proximity queries of validation and the check.
 
 ``near_segments(points, a, b, reach)`` gives every pair (point, segment) with the point within
 ``reach`` of the segment. Candidates come from a uniform grid whose cells are about the mean
 segment's length: each segment's bounding box (grown by ``reach``) names the cells it covers,
 each point the one it falls in, and a sort of the points' cells with a binary search per covered
-cell pairs them; the exact distance then decides. Creating a GEOS geometry per segment and point
-(an STRtree) costs more than all of this for the boundaries of meshes (0.4 ms for a country's
-300 boundary edges). Where the grid would give many candidates per segment (segments of very
-different lengths, clusters), the STRtree answers instead.
+cell pairs them; the exact distance then decides. From about a hundred segments on this costs
+less than an STRtree, which needs a GEOS geometry per segment and point (4,778 boundary edges of
+water2's coarse mesh: 1.8 ms against 4.6). Below GRID_MIN segments, or where the grid would give
+many candidates per segment (segments of very different lengths, clusters), the STRtree answers.
 """
 
 from __future__ import annotations
@@ -21,6 +21,9 @@ __all__ = ["near_segments", "segment_distance"]
 
 GRID_BUDGET = 64
 """Cells or candidate pairs per segment above which the STRtree answers."""
+GRID_MIN = 128
+"""Segments below which the STRtree answers (the grid's fixed cost: 0.09 ms; the tree's for 20
+segments 0.04 ms, for 100 as the grid's, for 3,200 2.3x the grid's)."""
 
 
 def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -41,7 +44,7 @@ def near_segments(points: np.ndarray, a: np.ndarray, b: np.ndarray, reach: float
     points, a, b = (np.asarray(v, dtype=np.float64).reshape(-1, 2) for v in (points, a, b))
     if not len(points) or not len(a):
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
-    found = _by_grid(points, a, b, reach) if grid else None
+    found = _by_grid(points, a, b, reach) if grid and len(a) >= GRID_MIN else None
     return found if found is not None else _by_tree(points, a, b, reach)
 
 

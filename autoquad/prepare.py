@@ -69,6 +69,7 @@ from .errors import (
     ZeroAreaError,
 )
 from .messages import pt as _pt
+from .near import near_segments, segment_distance
 
 __all__ = [
     "Change", "Prepared", "prepare", "merge_distance", "summary",
@@ -492,12 +493,10 @@ def _near_pairs(r: _Rings, tol: np.ndarray):
     larger of its two parts')."""
     _, nxt = r.cyclic()
     xy = r.xy[:, :2]
-    points = shapely.points(xy)
-    edges = shapely.linestrings(np.stack([xy, xy[nxt]], axis=1))
-    v, e = shapely.STRtree(edges).query(points, predicate="dwithin", distance=float(tol.max()))
+    v, e = near_segments(xy, xy, xy[nxt], float(tol.max()))
     other = (v != e) & (v != nxt[e])
     v, e = v[other], e[other]
-    return v, e, nxt, np.maximum(tol[v], tol[e]), points, edges
+    return v, e, nxt, np.maximum(tol[v], tol[e])
 
 
 def _snap(r: _Rings, tol: np.ndarray, frozen: np.ndarray, pairs) -> np.ndarray:
@@ -506,7 +505,7 @@ def _snap(r: _Rings, tol: np.ndarray, frozen: np.ndarray, pairs) -> np.ndarray:
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
-    v, e, nxt, pair_tol, _, _ = pairs
+    v, e, nxt, pair_tol = pairs
     xy = r.xy[:, :2]
     a = np.r_[v, v]
     b = np.r_[e, nxt[e]]
@@ -530,15 +529,16 @@ def _insert(r: _Rings, tol: np.ndarray, frozen: np.ndarray, pairs) -> np.ndarray
     """Vertices closer than tol to an edge they are not on (and farther than tol from its ends)
     are inserted into it, except ``frozen`` ones; returns their positions (K, d). ``pairs``:
     from _near_pairs on the current positions."""
-    v, e, nxt, pair_tol, points, edges = pairs
+    v, e, nxt, pair_tol = pairs
     keep = ~frozen[v]
     v, e, pair_tol = v[keep], e[keep], pair_tol[keep]
     xy = r.xy[:, :2]
     a, b = xy[e], xy[nxt[e]]
     far = (np.hypot(*(xy[v] - a).T) >= pair_tol) & (np.hypot(*(xy[v] - b).T) >= pair_tol)
     v, e, a, b = v[far], e[far], a[far], b[far]
-    near = shapely.distance(points[v], edges[e]) < pair_tol[far]
-    near[near] = ~shapely.intersects(points[v[near]], edges[e[near]])
+    near = segment_distance(xy[v], a, b) < pair_tol[far]
+    touching = shapely.intersects(shapely.points(xy[v[near]]), shapely.linestrings(np.stack([a[near], b[near]], axis=1)))
+    near[near] = ~touching
     v, e, a, b = v[near], e[near], a[near], b[near]
     if not len(v):
         return r.xy[:0]

@@ -57,4 +57,10 @@ def test_far_off_coordinates_keep_their_digits():
     a = offset + np.array([[0.0, 0.0], [1.0, 0.0]])
     b = offset + np.array([[1.0, 0.0], [1.0, 1.0]])
     points = offset + np.array([[0.5, 1e-9], [0.5, 1e-6], [1.0 - 1e-9, 0.5]])
-    assert pairs(near.near_segments(points, a, b, 1e-7)) == [(0, 0), (2, 1)]
+    assert pairs(near._by_grid(points, a, b, 1e-7)) == pairs(near._by_tree(points, a, b, 1e-7)) == [(0, 0), (2, 1)]
+
+
+def test_few_segments_go_to_the_tree(monkeypatch):
+    points, a, b = soup(np.random.default_rng(6), n_segments=near.GRID_MIN - 1)
+    monkeypatch.setattr(near, "_by_grid", lambda *args: pytest.fail("the grid ran"))
+    assert len(near.near_segments(points, a, b, 1e-2)[0])
