@@ -27,6 +27,7 @@ listed layer by layer (v, then u), as in the paper's matrix ``rr``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -81,6 +82,49 @@ def _node_table(kind) -> np.ndarray:
     table[lat[:, 0], lat[:, 1]] = True
     table[0, :] = table[:, 0] = True
     return table
+
+
+@dataclass(frozen=True, eq=False)
+class _Template:
+    """The index arrays shared by every coarse quad divided mu x nv into elements of one kind
+    (p: order; lattice I along u, 0..p mu, J along v, 0..p nv):
+
+    sides     per local edge k, the offsets (L - 1,) of its inner lattice positions from the
+              edge's first node when the quad runs the edge forwards, and backwards
+    ju, iu    (U,) lattice positions inside the quad that hold nodes, layer by layer (J, then I)
+    weights   (U, 4) their bilinear weights of the quad's corners
+    rows, cols  (mu nv, k) lattice position (J, I) of every element's nodes, elements layer by layer
+    elements  (mu nv,) the elements' ranks in the quad
+    """
+
+    sides: tuple
+    ju: np.ndarray
+    iu: np.ndarray
+    weights: np.ndarray
+    rows: np.ndarray
+    cols: np.ndarray
+    elements: np.ndarray
+
+
+@lru_cache(maxsize=1024)
+def _template(mu: int, nv: int, name: str) -> _Template:
+    """The :class:`_Template` of (mu, nv) and kind ``name`` (made once per shape)."""
+    kind = element(name)
+    p = kind.order
+    pu, pv = p * mu, p * nv
+    sides = tuple((np.arange(length - 1), length - 2 - np.arange(length - 1)) for length in (pu, pv, pu, pv))
+    jj, ii = np.mgrid[1:pv, 1:pu]
+    used = _node_table(kind)[ii % p, jj % p]
+    ju, iu = jj[used], ii[used]
+    u, v = iu / pu, ju / pv
+    weights = np.stack([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v], axis=1)
+    b, a = np.mgrid[0:nv, 0:mu]
+    lat = np.asarray(kind.lattice)
+    rows, cols = b[..., None] * p + lat[:, 1], a[..., None] * p + lat[:, 0]
+    template = _Template(sides, ju, iu, weights, rows, cols, np.arange(mu * nv))
+    for array in (*(a for side in sides for a in side), ju, iu, weights, rows, cols, template.elements):
+        array.flags.writeable = False
+    return template
 
 
 def _edge_counts(table, quads, cu, cv):
@@ -153,47 +197,27 @@ def lattice_mesh(
     lo, hi = table.edges[e, 0], table.edges[e, 1]
     edge_xy = corners_xy[lo] * (1.0 - t) + corners_xy[hi] * t
 
-    node_table = _node_table(kind)
     n_elem = m * n
     elem_start = np.cumsum(n_elem) - n_elem
     cells = np.empty((int(n_elem.sum()), kind.n_nodes), dtype=np.int64)
-    lat = np.asarray(kind.lattice)
     next_id = n_corners + int(inner.sum())
     interior_xy = []
 
     for mu, nv, qs in pair_groups(m, n):
         pu, pv = p * mu, p * nv
+        shape = _template(mu, nv, kind.name)
         grid = np.full((len(qs), pv + 1, pu + 1), -1, dtype=np.int64)
         q4 = quads[qs]
         grid[:, 0, 0], grid[:, 0, pu], grid[:, pv, pu], grid[:, pv, 0] = q4.T
-        for local, length in enumerate((pu, pv, pu, pv)):
-            edge = table.cell_edges[qs, local]
-            idx = np.arange(length - 1)
-            fwd = table.forward[qs, local][:, None]
-            seq = edge_start[edge][:, None] + np.where(fwd, idx, length - 2 - idx)
-            if local == 0:
-                grid[:, 0, 1:pu] = seq
-            elif local == 1:
-                grid[:, 1:pv, pu] = seq
-            elif local == 2:
-                grid[:, pv, 1:pu] = seq[:, ::-1]
-            else:
-                grid[:, 1:pv, 0] = seq[:, ::-1]
-
-        jj, ii = np.mgrid[1:pv, 1:pu]
-        used = node_table[ii % p, jj % p]
-        ju, iu = jj[used], ii[used]
-        n_used = len(ju)
-        grid[:, ju, iu] = next_id + np.arange(len(qs) * n_used).reshape(len(qs), n_used)
+        start, forward = edge_start[table.cell_edges[qs]], table.forward[qs]  # (Q, 4)
+        seq = [start[:, k, None] + np.where(forward[:, k, None], up, down) for k, (up, down) in enumerate(shape.sides)]
+        grid[:, 0, 1:pu], grid[:, 1:pv, pu] = seq[0], seq[1]
+        grid[:, pv, 1:pu], grid[:, 1:pv, 0] = seq[2][:, ::-1], seq[3][:, ::-1]
+        n_used = len(shape.ju)
+        grid[:, shape.ju, shape.iu] = next_id + np.arange(len(qs) * n_used).reshape(len(qs), n_used)
         next_id += len(qs) * n_used
-        u, v = iu / pu, ju / pv
-        weights = np.stack([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v], axis=1)
-        interior_xy.append(np.einsum("sk,qkd->qsd", weights, corners_xy[q4]).reshape(-1, 2))
-
-        b, a = np.mgrid[0:nv, 0:mu]
-        rows = b[..., None] * p + lat[:, 1]
-        cols = a[..., None] * p + lat[:, 0]
-        cells[(elem_start[qs][:, None] + np.arange(mu * nv)).ravel()] = grid[:, rows, cols].reshape(
+        interior_xy.append(np.einsum("sk,qkd->qsd", shape.weights, corners_xy[q4]).reshape(-1, 2))
+        cells[(elem_start[qs][:, None] + shape.elements).ravel()] = grid[:, shape.rows, shape.cols].reshape(
             -1, kind.n_nodes
         )
 
