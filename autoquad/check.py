@@ -26,7 +26,7 @@ from functools import lru_cache
 import numpy as np
 import shapely
 
-from .arrays import pair_groups, unique_ints
+from .arrays import pair_groups, ranks, unique_ints
 from .elements import element, sampled_det_j
 from .errors import AreaError, AutoquadError, ConformityError, ElementError
 from .geometry import Domain
@@ -573,8 +573,6 @@ def lattice_proof(mesh: Mesh, domain, tol: float, rtol: float, slack: float = 0.
         if any((side[:, 0] != quads[qs, k]).any() for k, side in enumerate(grid_sides)):
             return False
         sides.add(qs, grid_sides)
-        for side in grid_sides:
-            used[side] = True
         for block, below in _blocks(c):
             if not _grid_consistent(block, below, places):
                 return False
@@ -584,6 +582,7 @@ def lattice_proof(mesh: Mesh, domain, tol: float, rtol: float, slack: float = 0.
             if area is None:
                 return False
             total_area += area
+    used[sides.place()] = True
     if not used.all() or not sides.shared_agree():
         return False
     boundary = sides.boundary_edges(table, p)
@@ -681,7 +680,8 @@ def _grid_sides(c: np.ndarray, places: Places) -> list[np.ndarray]:
 
 class _SideStore:
     """The nodes along every coarse edge as seen from each of its (one or two) quads, lower
-    corner first: ``first`` from the quad with the lower slot 4 q + k, ``second`` from the other."""
+    corner first: ``first`` from the quad with the lower slot 4 q + k, ``second`` from the other.
+    Sides are added group by group and placed all at once (:meth:`place`)."""
 
     def __init__(self, table, steps: np.ndarray):
         self.table, self.steps = table, steps
@@ -693,16 +693,28 @@ class _SideStore:
         lowest = np.full(len(table.edges), slots.size, dtype=np.int64)
         np.minimum.at(lowest, table.cell_edges.ravel(), slots)
         self.is_first = (lowest[table.cell_edges] == slots.reshape(-1, 4))
+        self.added = []
 
     def add(self, qs: np.ndarray, sides: list[np.ndarray]):
-        for k, side in enumerate(sides):
-            edge, forward = self.table.cell_edges[qs, k], self.table.forward[qs, k]
-            length = side.shape[1] - 1
-            step = np.arange(length + 1)
-            at = self.offset[edge][:, None] + np.where(forward[:, None], step, length - step)
-            mine = self.is_first[qs, k]
-            self.first[at[mine]] = side[mine]
-            self.second[at[~mine]] = side[~mine]
+        """Keep the four sides (Q, L_k + 1) of quads ``qs`` (Q,) (:func:`_grid_sides`)."""
+        self.added.append((qs, sides))
+
+    def place(self) -> np.ndarray:
+        """Put every added side's nodes in place; returns them all (N,)."""
+        placed = []
+        for k in range(4):
+            qs = np.concatenate([q for q, _ in self.added])
+            nodes = np.concatenate([s[k].ravel() for _, s in self.added])
+            length = np.repeat([s[k].shape[1] for _, s in self.added], [len(q) for q, _ in self.added])
+            row, step = ranks(length)
+            quad = qs[row]
+            end = length[row] - 1
+            at = self.offset[self.table.cell_edges[quad, k]] + np.where(self.table.forward[quad, k], step, end - step)
+            mine = self.is_first[quad, k]
+            self.first[at[mine]] = nodes[mine]
+            self.second[at[~mine]] = nodes[~mine]
+            placed.append(nodes)
+        return np.concatenate(placed)
 
     def shared_agree(self) -> bool:
         shared = np.repeat(self.table.counts == 2, self.steps + 1)
