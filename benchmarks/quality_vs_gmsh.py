@@ -258,8 +258,9 @@ def domain_table(names, targets) -> None:
             ]), flush=True)
 
 
-def outline_tables(names, target: int) -> None:
-    """Long real outlines: the default mesh with both fronts, then autoquad and Gmsh at one size."""
+def outline_tables(names, target: int, gmsh: bool = True) -> None:
+    """Long real outlines: the default mesh with both fronts, then (``gmsh``) autoquad and Gmsh at
+    one size (Gmsh takes about 12 minutes on the Bronx)."""
     header = ["outline", "vertices", "front", "elements", "time (ms)", "us / element", "spread"]
     print(_row(header))
     print("|" + "---|" * len(header))
@@ -272,6 +273,8 @@ def outline_tables(names, target: int) -> None:
             per[front] = seconds / mesh.n_cells
             print(_row([name, vertices, front, mesh.n_cells, f"{1e3 * seconds:.0f}", f"{1e6 * per[front]:.1f}", f"{spread:.2f}"]))
         print(_row([name, vertices, "pair / split per element", "", "", f"{per['pair'] / per['split']:.2f}x", ""]), flush=True)
+    if not gmsh:
+        return
     print()
     header = [
         "outline", "size h", "elements aq / gmsh", "time aq / gmsh (ms)", "aq us / element", "SJ min aq / gmsh",
@@ -301,6 +304,7 @@ def main(argv=None) -> int:
     parser.add_argument("--domains", nargs="*", default=list(DOMAINS), choices=list(DOMAINS))
     parser.add_argument("--outlines", nargs="*", default=list(OUTLINES), choices=list(OUTLINES))
     parser.add_argument("--outline-target", type=int, default=100_000)
+    parser.add_argument("--no-outline-gmsh", action="store_true", help="skip Gmsh on the long outlines")
     args = parser.parse_args(argv)
     autoquad.mesh(DOMAINS["ninegon"](), size=0.05)  # warm-up: imports, caches
     load = os.getloadavg()[0]
@@ -308,7 +312,7 @@ def main(argv=None) -> int:
         domain_table(args.domains, args.targets)
         print()
     if args.outlines:
-        outline_tables(args.outlines, args.outline_target)
+        outline_tables(args.outlines, args.outline_target, gmsh=not args.no_outline_gmsh)
     print(f"\nload average (1 min) at start {load:.1f}, at end {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     return 0
 
