@@ -8,7 +8,7 @@ square (same centre, rotation and size fitted); a node goes to the mean of its q
         centre c = mean z_k             a = sum conj(r_k) (z_k - c) / 8
         proposal z_k' = c + a r_k       (rotation + scale of the best square)
 
-then a max-min pass: a few rounds in which independent nodes of the worst quads each try 9
+Then a max-min pass: a few rounds in which independent nodes of the worst quads each try 9
 positions and keep the one that maximises the smallest scaled Jacobian around them. (A
 length-weighted Laplacian sweep first, tried, changed the medians by under 1e-4 and cost a
 tenth of the smoothing.)
@@ -26,6 +26,10 @@ Jacobian alone is blind to edge length (a triangle with a corner cut off scores 
 small the cut), so without the second guard a node could slide onto a neighbour. After every
 sweep the nodes of quads breaking a guard are put back, and the quads around them scored again,
 until none breaks one: the mesh stays valid, its minimum never drops and no edge collapses.
+
+Positions are kept as one (2, n) array, x then y, so that a quad's eight corner coordinates are
+one gather (``_Quads.ct8``); the scores of the quads are kept (``_Guard.sj``) and computed again
+only for quads with a moved corner.
 """
 
 from __future__ import annotations
@@ -38,30 +42,38 @@ from .mesh import Mesh
 __all__ = ["smooth", "scaled_jacobian"]
 
 SQUARE = np.array([-1 - 1j, 1 - 1j, 1 + 1j, -1 + 1j])
-NEXT, PREV = [1, 2, 3, 0], [3, 0, 1, 2]
+NEXT, PREV, OPPOSITE = [1, 2, 3, 0], [3, 0, 1, 2], [2, 3, 0, 1]
+NEXT8, PREV8 = NEXT + [4 + k for k in NEXT], PREV + [4 + k for k in PREV]  # on (x_0..x_3, y_0..y_3)
+_FIT = 0.25 + np.outer(SQUARE, SQUARE.conj()) / 8  # corner k of the best-fit square: sum_j F[k, j] z_j
+FIT = np.block([[_FIT.real, -_FIT.imag], [_FIT.imag, _FIT.real]])  # (8, 8) on (x_0..x_3, y_0..y_3)
 SJ_FLOOR, RATIO_FLOOR = 0.2, 0.1
 TINY = 1e-300
 LIFT_RADII = (0.5, 0.15)  # trial steps of the max-min pass, in mean edge lengths
 SWEEP_CLIP, LIFT_CLIP = 0.25, 0.05  # sliding nodes keep this share of the way from either neighbour
+ALL = slice(None)  # every quad, where a subset would cost more to gather than it saves
+STEPS = [np.r_[0j, r * np.exp(0.25j * np.pi * np.arange(8))] for r in LIFT_RADII]  # (9,) trial steps by round
 
 
-def _quality_of(px: np.ndarray, py: np.ndarray):
-    """Scaled Jacobian (M,) and shortest / longest edge (M,) of quads with corners px, py (4, M)."""
-    ex, ey = px[NEXT] - px, py[NEXT] - py  # edge k leaves corner k
-    l2 = ex * ex + ey * ey
-    cross = ex[PREV] * ey - ey[PREV] * ex
+def _quality_of(p: np.ndarray):
+    """Scaled Jacobian (M,) and shortest / longest edge (M,) of quads with corner coordinates
+    p (8, M): x of corners 0..3, then y."""
+    e = p[NEXT8] - p  # edge k leaves corner k
+    l2 = e[:4] * e[:4] + e[4:] * e[4:]
+    before = e[PREV8]
+    cross = before[:4] * e[4:] - before[4:] * e[:4]
     sj = (cross / np.sqrt(np.maximum(l2 * l2[PREV], TINY))).min(axis=0)
     return sj, np.sqrt(l2.min(axis=0) / np.maximum(l2.max(axis=0), TINY))
 
 
-def _quality(x: np.ndarray, y: np.ndarray, corners_t: np.ndarray):
-    """:func:`_quality_of` the quads ``corners_t`` (4, M), corner-major, over positions x, y (n,)."""
-    return _quality_of(x[corners_t], y[corners_t])
+def _corner_coordinates(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """(8, M) x of corners 0..3, then y, of quads ``corners`` (M, 4) over ``points`` (N, 2)."""
+    corners = np.asarray(corners)
+    return np.concatenate([points[corners, 0].T, points[corners, 1].T])
 
 
 def scaled_jacobian(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """(M,) Verdict scaled Jacobian: min over corners of L_{k-1} x L_k / (|L_{k-1}| |L_k|)."""
-    return _quality(points[:, 0], points[:, 1], np.asarray(corners).T)[0]
+    return _quality_of(_corner_coordinates(points, corners))[0]
 
 
 def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
@@ -84,88 +96,83 @@ def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
     return node[two[slides]], other[two[slides]], other[two[slides] + 1], node[first[fixed]]
 
 
-def _incidence(corners: np.ndarray, n: int):
-    """Slots (4M,) of ``corners`` (M, 4) grouped by node and each node's first slot (n + 1,)."""
-    slots = np.argsort(corners.ravel(), kind="stable")
-    start = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(corners.ravel(), minlength=n), out=start[1:])
-    return slots, start
+class _Quads:
+    """What the smoothing needs of the quads (M, 4) of n nodes, fixed for the mesh: the corners
+    ``ct`` (4, M) corner-major and ``ct8`` (8, M) into positions (2, n) raveled (x then y); the slots
+    (4 q + corner) grouped by node ``slots`` (4M,) and each node's first one ``start`` (n + 1,); per
+    slot the nodes at the previous, next and opposite corner of its quad (4M,)."""
 
+    def __init__(self, corners: np.ndarray, n: int):
+        self.n, self.m = n, len(corners)
+        self.ct = np.ascontiguousarray(corners.T)
+        self.ct8 = np.concatenate([self.ct, self.ct + n])
+        self.slots = np.argsort(corners.ravel(), kind="stable")
+        valence = np.bincount(corners.ravel(), minlength=n)
+        self.start = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(valence, out=self.start[1:])
+        self.inv_valence = np.tile(1.0 / np.maximum(valence, 1), 2)  # (2n,)
+        self.prev, self.next, self.opposite = (corners[:, k].ravel() for k in (PREV, NEXT, OPPOSITE))
 
-def _quads_of(nodes: np.ndarray, slots: np.ndarray, start: np.ndarray, m: int) -> np.ndarray:
-    """Sorted quads (of ``m``) having a corner in ``nodes``."""
-    hit = np.zeros(m, dtype=bool)
-    hit[_slots_of(nodes, slots, start)[0] // 4] = True
-    return np.flatnonzero(hit)
+    def slots_of(self, nodes: np.ndarray):
+        """The slots of every node in ``nodes``, grouped by node: slots (T,), each group's first
+        position (G,) and size (G,)."""
+        count = self.start[nodes + 1] - self.start[nodes]
+        first = np.cumsum(count) - count
+        return self.slots[np.repeat(self.start[nodes] - first, count) + np.arange(int(count.sum()))], first, count
 
+    def subset(self, quads: np.ndarray):
+        """The quads ``quads`` (K,), or ``ALL`` where they are most of the mesh."""
+        return ALL if len(quads) > 0.8 * self.m else quads
 
-def _slots_of(nodes: np.ndarray, slots: np.ndarray, start: np.ndarray):
-    """The slots (4 q + corner) of every node in ``nodes``, grouped by node: slots (T,), each
-    group's first position (G,) and size (G,)."""
-    count = start[nodes + 1] - start[nodes]
-    first = np.cumsum(count) - count
-    return slots[np.repeat(start[nodes] - first, count) + np.arange(int(count.sum()))], first, count
-
-
-def _ideal_square(x, y, corners_t, n):
-    """(n,), (n,) mean over the quads ``corners_t`` (4, K) of each corner of their best-fit square.
-
-    With sum conj(r_k) = 0 the fit is a = sum conj(r_k) z_k / 8, and corner k's proposal c + a r_k.
-    """
-    px, py = x[corners_t], y[corners_t]  # (4, K)
-    cx, cy = px.mean(axis=0), py.mean(axis=0)
-    # a = (ax + i ay) from conj(r) = (-1+1j, 1+1j, 1-1j, -1-1j)
-    sx, sy = px[1] + px[2] - px[0] - px[3], py[2] + py[3] - py[0] - py[1]
-    dx, dy = px[0] + px[1] - px[2] - px[3], py[1] + py[2] - py[0] - py[3]
-    ax, ay = 0.125 * (sx + sy), 0.125 * (dx + dy)
-    tx = np.concatenate([cx - ax + ay, cx + ax + ay, cx + ax - ay, cx - ax - ay])  # c + a r_k, k = 0..3
-    ty = np.concatenate([cy - ay - ax, cy + ay - ax, cy + ay + ax, cy - ay + ax])
-    ids = corners_t.ravel()
-    count = np.maximum(np.bincount(ids, minlength=n), 1)
-    return np.bincount(ids, tx, n) / count, np.bincount(ids, ty, n) / count
+    def ideal_square(self, xy: np.ndarray, quads) -> np.ndarray:
+        """(2, n) mean over the quads ``quads`` (indices or ``ALL``) of each corner of their
+        best-fit square, for the nodes all of whose quads are in ``quads`` (less elsewhere)."""
+        ct8 = self.ct8[:, quads]
+        proposal = np.einsum("kj,jq->kq", FIT, xy.ravel()[ct8])  # (8, K); einsum: no BLAS threads
+        total = np.bincount(ct8.ravel(), proposal.ravel(), 2 * self.n)
+        return (total * self.inv_valence).reshape(2, self.n)
 
 
 class _Guard:
-    """Per-quad floors of the scaled Jacobian and edge ratio (see the module doc)."""
+    """Per-quad floors of the scaled Jacobian and edge ratio (see the module doc), and every quad's
+    current scaled Jacobian ``sj`` (M,)."""
 
-    def __init__(self, x, y, corners_t):
-        sj, ratio = _quality(x, y, corners_t)
+    def __init__(self, p):
+        sj, ratio = _quality_of(p)
         worst = max(min(float(sj.min()), 1.0), 0.0)
         self.sj = sj
         self.sj_floor = np.maximum(np.minimum(sj, max(worst, SJ_FLOOR)) - 1e-12, min(1e-6, 0.5 * worst))
         self.ratio_floor = np.minimum(0.5 * ratio, RATIO_FLOOR)
 
     def breaks(self, sj, ratio, quads):
-        return ~(sj >= self.sj_floor[quads]) | ~(ratio >= self.ratio_floor[quads])
+        return ~((sj >= self.sj_floor[quads]) & (ratio >= self.ratio_floor[quads]))
 
 
-def _accept(x, y, nx, ny, corners, ct, quads, guard, slots, start):
-    """Positions (n,), (n,) after putting back the nodes of quads breaking the guard, repeatedly.
+def _accept(xy, proposed, quads: _Quads, check, guard):
+    """Positions (2, n) after putting back the nodes of quads breaking the guard, repeatedly.
 
-    ``nx, ny`` are the proposed positions, ``quads`` the quads whose corners may have moved;
-    ``guard.sj`` is updated for every quad scored.
+    ``proposed`` (2, n) are the proposed positions, ``check`` the quads whose corners may have
+    moved (indices or ``ALL``); ``guard.sj`` is updated for every quad scored.
     """
-    check = quads
-    while len(check):
-        sj, ratio = _quality(nx, ny, ct[:, check])
+    while True:
+        sj, ratio = _quality_of(proposed.ravel()[quads.ct8[:, check]])
         guard.sj[check] = sj
-        bad = check[guard.breaks(sj, ratio, check)]
-        if not len(bad):
-            break
-        back = np.unique(corners[bad])
-        back = back[(nx[back] != x[back]) | (ny[back] != y[back])]
-        if not len(back):
-            break
-        nx[back], ny[back] = x[back], y[back]
-        check = _quads_of(back, slots, start, len(corners))
-    return nx, ny
+        bad = guard.breaks(sj, ratio, check)
+        if not np.logical_or.reduce(bad):
+            return proposed
+        back = np.zeros(quads.n, dtype=bool)
+        back[quads.ct[:, bad.nonzero()[0] if check is ALL else check[bad]]] = True
+        back &= np.logical_or.reduce(proposed != xy)
+        if not np.logical_or.reduce(back):
+            return proposed
+        proposed = np.where(back, xy, proposed)
+        check = quads.subset(np.logical_or.reduce(back[quads.ct]).nonzero()[0])
 
 
-def _moved_corner_quality(x, y, quads_t, corner, tx, ty):
-    """Scaled Jacobian and edge ratio (R, K) of quads ``quads_t`` (4, R) with corner ``corner`` (R,)
-    moved to each of the trial positions tx, ty (R, K); only the three corners it touches change."""
-    r = np.arange(len(corner))
-    a, b, o = (quads_t[(corner + k) % 4, r] for k in (3, 1, 2))  # previous, next, opposite
+def _moved_corner_quality(x, y, a, b, o, tx, ty, ratio_floor):
+    """Scaled Jacobian (R, K) of quads whose corners after a moved node are the nodes b, o, a (R,),
+    CCW, with the node at each of the trial positions tx, ty (R, K), and whether the edge ratio
+    keeps ``ratio_floor`` (R,); only the three corners the node touches change."""
     ax, ay, bx, by, ox, oy = (v[:, None] for v in (x[a], y[a], x[b], y[b], x[o], y[o]))
     inx, iny, outx, outy = tx - ax, ty - ay, bx - tx, by - ty  # edges (a -> moved), (moved -> b)
     box, boy, oax, oay = ox - bx, oy - by, ax - ox, ay - oy  # edges (b -> o), (o -> a): fixed
@@ -177,13 +184,14 @@ def _moved_corner_quality(x, y, quads_t, corner, tx, ty):
         np.minimum((oax * iny - oay * inx) / np.sqrt(np.maximum(l_oa * l_in, TINY)),
                    (box * oay - boy * oax) / np.sqrt(np.maximum(l_bo * l_oa, TINY))),
     )
+    # shortest / longest >= floor, squared: no square root or division over the trials
     shortest = np.minimum(np.minimum(l_in, l_out), np.minimum(l_bo, l_oa))
     longest = np.maximum(np.maximum(l_in, l_out), np.maximum(l_bo, l_oa))
-    return sj, np.sqrt(shortest / np.maximum(longest, TINY))
+    return sj, shortest >= (ratio_floor * ratio_floor)[:, None] * np.maximum(longest, TINY)
 
 
-def _lift_worst(x, y, corners, ct, movable, line_ends, guard, slots, start, rounds: int, below: float):
-    """Max-min optimisation of the nodes of quads scoring under ``below``.
+def _lift_worst(xy, quads: _Quads, movable, line_ends, guard, rounds: int, below: float):
+    """Max-min optimisation of the nodes of quads scoring under ``below``; positions (2, n).
 
     Each round takes an independent set of their movable nodes (each the worst-ranked candidate
     in all its quads, so no two share a quad) and moves each to whichever of 9 trial positions
@@ -192,35 +200,36 @@ def _lift_worst(x, y, corners, ct, movable, line_ends, guard, slots, start, roun
     neighbours on their line are ``line_ends`` (n, 2) (-1 elsewhere), the same steps projected
     on the line and kept at least 5 % of the way from either neighbour) maximises the smallest
     scaled Jacobian of its quads without breaking the edge-ratio guard. No quad's score falls
-    below the smallest score around the node before the move.
+    below the smallest score around the node before the move. The moved quads' scores, computed
+    for the trials, are kept in ``guard.sj``.
     """
-    n = len(x)
-    angle = np.arange(8) * np.pi / 4
-    ring = np.exp(1j * angle)
-    big = np.iinfo(np.int64).max
-    pool = movable & (np.bincount(corners[guard.sj < below].ravel(), minlength=n) > 0)
+    pool = movable & (np.bincount(quads.ct[:, guard.sj < below].ravel(), minlength=quads.n) > 0)
     for round_ in range(rounds):
-        steps = np.r_[0j, LIFT_RADII[round_ % len(LIFT_RADII)] * ring]  # (K,) this round's trial steps
+        steps = STEPS[round_ % len(STEPS)]
         cand = np.flatnonzero(pool)
-        slot, first, count = _slots_of(cand, slots, start)
-        worst = np.minimum.reduceat(guard.sj[slot // 4], first) if len(cand) else np.empty(0)
-        low = worst < below
-        cand, worst = cand[low], worst[low]
         if not len(cand):
             break
-        slot, first, count = _slots_of(cand, slots, start)
+        slot, first, count = quads.slots_of(cand)
+        worst = np.minimum.reduceat(guard.sj[slot // 4], first)
+        low = worst < below
+        if not low.any():
+            break
+        if not low.all():  # the low candidates and their slots
+            cand, worst, slot, count = cand[low], worst[low], slot[np.repeat(low, count)], count[low]
+            first = np.cumsum(count) - count
         rank = np.empty(len(cand), dtype=np.int64)
-        rank[np.lexsort((cand, worst))] = np.arange(len(cand))
-        best = np.full(len(corners), big, dtype=np.int64)  # best-ranked candidate of every quad
+        rank[np.argsort(worst, kind="stable")] = np.arange(len(cand))  # ties by node: cand is sorted
+        best = np.full(quads.m, len(cand), dtype=np.int64)  # best-ranked candidate of every quad
         np.minimum.at(best, slot // 4, np.repeat(rank, count))
         chosen = np.minimum.reduceat(best[slot // 4], first) == rank  # independent: no shared quad
-        chosen = cand[chosen]
-        slot, first, count = _slots_of(chosen, slots, start)
+        slot, count, chosen = slot[np.repeat(chosen, count)], count[chosen], cand[chosen]
+        first = np.cumsum(count) - count
         row = np.repeat(np.arange(len(chosen)), count)  # (R,) chosen node of each incident slot
-        quad, corner = slot // 4, slot % 4
+        quad = slot // 4
         # trial positions (C, K) of the chosen nodes, scaled to the mean edge of their quads
+        x, y = xy
         z = x[chosen] + 1j * y[chosen]
-        zq = x[ct[:, quad]] + 1j * y[ct[:, quad]]  # (4, R)
+        zq = x[quads.ct[:, quad]] + 1j * y[quads.ct[:, quad]]  # (4, R)
         local = np.minimum.reduceat(np.abs(zq[NEXT] - zq).mean(axis=0), first)
         trial = z[:, None] + local[:, None] * steps[None, :]
         ends = line_ends[chosen]
@@ -231,8 +240,9 @@ def _lift_worst(x, y, corners, ct, movable, line_ends, guard, slots, start, roun
             t = ((z[sliding] - a) / d).real[:, None] + steps.real[None, :] * (local[sliding] / np.abs(d))[:, None]
             trial[sliding] = a[:, None] + np.clip(t, LIFT_CLIP, 1 - LIFT_CLIP) * d[:, None]
             trial[sliding, 0] = z[sliding]
-        sj, ratio = _moved_corner_quality(x, y, ct[:, quad], corner, trial.real[row], trial.imag[row])
-        score = np.where(ratio >= guard.ratio_floor[quad, None], sj, -np.inf)  # (R, K)
+        sj, keeps = _moved_corner_quality(x, y, quads.prev[slot], quads.next[slot], quads.opposite[slot],
+                                          trial.real[row], trial.imag[row], guard.ratio_floor[quad])
+        score = np.where(keeps, sj, -np.inf)  # (R, K)
         lowest = np.minimum.reduceat(score, first, axis=0)  # (C, K)
         total = np.add.reduceat(np.maximum(score, -1.0), first, axis=0)
         # the highest minimum; among trials within 1e-9 of it (a corner no trial can change often
@@ -240,14 +250,15 @@ def _lift_worst(x, y, corners, ct, movable, line_ends, guard, slots, start, roun
         tied = lowest >= lowest.max(axis=1, keepdims=True) - 1e-9
         choice = np.argmax(np.where(tied, total, -np.inf), axis=1)
         pick = trial[np.arange(len(chosen)), choice]
-        x, y = x.copy(), y.copy()
-        x[chosen], y[chosen] = pick.real, pick.imag
-        changed = _quads_of(chosen[choice != 0], slots, start, len(corners))
+        xy = xy.copy()
+        xy[0, chosen], xy[1, chosen] = pick.real, pick.imag
+        moved = np.repeat(choice != 0, count)  # (R,) slots of moved nodes
+        changed = quad[moved]  # each quad once: the chosen nodes share none
         pool[chosen[choice == 0]] = False  # tried and stayed: retried only if something around moves
-        pool[corners[changed].ravel()] = True
+        pool[quads.ct[:, changed]] = True
         pool &= movable
-        guard.sj[changed] = _quality(x, y, ct[:, changed])[0]
-    return x, y
+        guard.sj[changed] = sj[moved, choice[row[moved]]]
+    return xy
 
 
 def smooth(
@@ -278,35 +289,31 @@ def smooth(
     slide, prv, nxt, fixed = sliding_nodes(
         n, np.concatenate([mesh.boundary_edges, mesh.interface_edges]), np.concatenate([line, border])
     )
-    pinned = np.zeros(n, dtype=bool)
-    pinned[fixed] = True
-    slots, start = _incidence(corners, n)
+    movable = np.ones(n, dtype=bool)
+    movable[fixed] = False
+    quads = _Quads(corners, n)
     # a unit frame: scores stay in range for any coordinates; nodes that do not move keep their bits
     origin = mesh.points.min(axis=0)
     scale = float(np.ptp(mesh.points, axis=0).max()) or 1.0
-    x, y = (mesh.points[:, 0] - origin[0]) / scale, (mesh.points[:, 1] - origin[1]) / scale
-    x0, y0 = x.copy(), y.copy()
-    ct = np.ascontiguousarray(corners.T)  # (4, M) corner-major
-    guard = _Guard(x, y, ct)
+    xy0 = (mesh.points.T - origin[:, None]) / scale  # (2, n)
+    xy = xy0
+    guard = _Guard(xy.ravel()[quads.ct8])
     for _ in range(sweeps):
-        restless = np.bincount(corners[guard.sj < 1.0 - settled].ravel(), minlength=n) > 0
-        restless &= ~pinned
+        restless = np.bincount(quads.ct[:, guard.sj < 1.0 - settled].ravel(), minlength=n) > 0
+        restless &= movable
         if not restless.any():
             break
-        active = np.flatnonzero(restless[corners].any(axis=1))
-        tx, ty = _ideal_square(x, y, ct[:, active] if len(active) < len(corners) else ct, n)
-        tx, ty = np.where(restless, tx, x), np.where(restless, ty, y)
+        active = quads.subset(np.logical_or.reduce(restless[quads.ct]).nonzero()[0])
+        proposed = np.where(restless, quads.ideal_square(xy, active), xy)
         if len(slide):
-            ax, ay, dx, dy = x[prv], y[prv], x[nxt] - x[prv], y[nxt] - y[prv]
-            t = np.clip(((tx[slide] - ax) * dx + (ty[slide] - ay) * dy) / (dx * dx + dy * dy), SWEEP_CLIP, 1 - SWEEP_CLIP)
-            keep = ~restless[slide]
-            tx[slide] = np.where(keep, x[slide], ax + t * dx)
-            ty[slide] = np.where(keep, y[slide], ay + t * dy)
-        x, y = _accept(x, y, tx, ty, corners, ct, active, guard, slots, start)
+            a, d = xy[:, prv], xy[:, nxt] - xy[:, prv]
+            t = np.clip(((proposed[:, slide] - a) * d).sum(axis=0) / (d * d).sum(axis=0), SWEEP_CLIP, 1 - SWEEP_CLIP)
+            proposed[:, slide] = np.where(restless[slide], a + t * d, xy[:, slide])
+        xy = _accept(xy, proposed, quads, active, guard)
     line_ends = np.full((n, 2), -1, dtype=np.int64)
     line_ends[slide, 0], line_ends[slide, 1] = prv, nxt
-    x, y = _lift_worst(x, y, corners, ct, ~pinned, line_ends, guard, slots, start, lift_rounds, lift_below)
-    moved = (x != x0) | (y != y0)
+    xy = _lift_worst(xy, quads, movable, line_ends, guard, lift_rounds, lift_below)
+    moved = (xy != xy0).any(axis=0)
     points = mesh.points.copy()
-    points[moved] = origin + scale * np.column_stack([x[moved], y[moved]])
+    points[moved] = origin + scale * xy[:, moved].T
     return mesh.replace(points=points)
