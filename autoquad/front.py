@@ -34,6 +34,7 @@ from .errors import OptionError, ResolutionError, SliverError
 from .geometry import Domain, as_domain
 from .limits import refuse_pieces
 from .mesh import Mesh
+from .order import pair_order
 from .pairing import match_triangles
 from .sizing import size_at
 
@@ -346,8 +347,16 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
     n = len(points)
     sides = np.concatenate([quads[:, [[0, 1], [1, 2], [2, 3], [3, 0]]].reshape(-1, 2),
                             tris[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2)])
-    side_keys = np.minimum(sides[:, 0], sides[:, 1]) * n + np.maximum(sides[:, 0], sides[:, 1])
-    keys, first, side_id, uses = np.unique(side_keys, return_index=True, return_inverse=True, return_counts=True)
+    lo, hi = np.minimum(sides[:, 0], sides[:, 1]), np.maximum(sides[:, 0], sides[:, 1])
+    order = pair_order(lo, hi, n)  # np.unique of the keys lo n + hi, by a radix sort
+    ordered = (lo * np.int64(n) + hi)[order]
+    new = np.ones(len(order), dtype=bool)
+    new[1:] = ordered[1:] != ordered[:-1]
+    starts = new.nonzero()[0]
+    keys, first = ordered[starts], order[starts]  # each side's first use
+    side_id = np.empty(len(order), dtype=np.int64)
+    side_id[order] = new.cumsum() - 1
+    uses = np.diff(np.append(starts, len(order)))
     mid = n + side_id
     q_mid, t_mid = mid[: 4 * len(quads)].reshape(-1, 4), mid[4 * len(quads):].reshape(-1, 3)
     q_centre = n + len(keys) + np.arange(len(quads))
@@ -355,8 +364,8 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
     pieces = []
     for corners, mids, centre in ((quads, q_mid, q_centre), (tris, t_mid, t_centre)):
         k = corners.shape[1]
-        around = [np.stack([corners[:, i], mids[:, i], centre, mids[:, (i - 1) % k]], axis=1) for i in range(k)]
-        pieces.append(np.stack(around, axis=1).reshape(-1, 4))
+        around = [corners, mids, np.broadcast_to(centre[:, None], corners.shape), mids[:, np.arange(-1, k - 1)]]
+        pieces.append(np.stack(around, axis=2).reshape(-1, 4))  # sub-quad i of each: corner i, mid i, centre, mid i-1
     cells = np.concatenate(pieces)
     lo, hi = keys // n, keys % n
     coords = np.concatenate(

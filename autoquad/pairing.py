@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .order import pair_order
 from .smooth import scaled_jacobian
 
 __all__ = ["candidate_pairs", "match_triangles"]
@@ -34,9 +35,9 @@ def candidate_pairs(points: np.ndarray, tris: np.ndarray):
     t = len(tris)
     ends = tris[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2)  # side k of triangle i at row 3i+k
     opposite = tris[:, [2, 0, 1]].ravel()
-    n = np.int64(len(points))
-    keys = np.minimum(ends[:, 0], ends[:, 1]) * n + np.maximum(ends[:, 0], ends[:, 1])
-    order = np.argsort(keys, kind="stable")
+    lo, hi = np.minimum(ends[:, 0], ends[:, 1]), np.maximum(ends[:, 0], ends[:, 1])
+    keys = lo * np.int64(len(points)) + hi
+    order = pair_order(lo, hi, len(points))
     same = np.flatnonzero(keys[order][1:] == keys[order][:-1])
     first, second = order[same], order[same + 1]
     pairs = np.stack([first // 3, second // 3], axis=1)
@@ -63,7 +64,7 @@ def match_triangles(points: np.ndarray, tris: np.ndarray, min_quality: float = 0
     t = len(tris)
     # rank candidates by weight (ties by position) so that "best" is a unique integer per triangle
     rank = np.empty(len(weight), dtype=np.int64)
-    rank[np.lexsort((np.arange(len(weight)), -weight))] = np.arange(len(weight))
+    rank[(-weight).argsort(kind="stable")] = np.arange(len(weight))
     alive = np.ones(len(weight), dtype=bool)
     matched = np.zeros(t, dtype=bool)
     chosen = np.zeros(len(weight), dtype=bool)

@@ -38,6 +38,7 @@ import numpy as np
 
 from .errors import OptionError
 from .mesh import Mesh
+from .order import stable_order
 
 __all__ = ["smooth", "scaled_jacobian"]
 
@@ -50,6 +51,8 @@ SJ_FLOOR, RATIO_FLOOR = 0.2, 0.1
 TINY = 1e-300
 LIFT_RADII = (0.5, 0.15)  # trial steps of the max-min pass, in mean edge lengths
 SWEEP_CLIP, LIFT_CLIP = 0.25, 0.05  # sliding nodes keep this share of the way from either neighbour
+ABO = np.array([PREV, NEXT, OPPOSITE])  # (3, 4): corners before, after and opposite corner k
+ABO = np.concatenate([ABO, ABO + 4]).T  # (4, 6): their rows in (x_0..x_3, y_0..y_3)
 ALL = slice(None)  # every quad, where a subset would cost more to gather than it saves
 STEPS = [np.r_[0j, r * np.exp(0.25j * np.pi * np.arange(8))] for r in LIFT_RADII]  # (9,) trial steps by round
 
@@ -84,7 +87,7 @@ def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
     nodes (F,): on constrained edges of two lines, or on more or fewer than two constrained edges.
     """
     ends = edges.ravel()
-    order = np.argsort(ends, kind="stable")
+    order = stable_order(ends, n)
     node, other = ends[order], edges[:, ::-1].ravel()[order]
     on_line = np.repeat(line, 2)[order]
     first = np.flatnonzero(np.r_[True, node[1:] != node[:-1]])
@@ -99,26 +102,25 @@ def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
 class _Quads:
     """What the smoothing needs of the quads (M, 4) of n nodes, fixed for the mesh: the corners
     ``ct`` (4, M) corner-major and ``ct8`` (8, M) into positions (2, n) raveled (x then y); the slots
-    (4 q + corner) grouped by node ``slots`` (4M,) and each node's first one ``start`` (n + 1,); per
-    slot the nodes at the previous, next and opposite corner of its quad (4M,)."""
+    (4 q + corner) grouped by node ``slots`` (4M,) and each node's first one ``start`` (n + 1,)."""
 
     def __init__(self, corners: np.ndarray, n: int):
         self.n, self.m = n, len(corners)
         self.ct = np.ascontiguousarray(corners.T)
         self.ct8 = np.concatenate([self.ct, self.ct + n])
-        self.slots = np.argsort(corners.ravel(), kind="stable")
+        self.slots = stable_order(corners.ravel(), n)
         valence = np.bincount(corners.ravel(), minlength=n)
         self.start = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(valence, out=self.start[1:])
         self.inv_valence = np.tile(1.0 / np.maximum(valence, 1), 2)  # (2n,)
-        self.prev, self.next, self.opposite = (corners[:, k].ravel() for k in (PREV, NEXT, OPPOSITE))
 
     def slots_of(self, nodes: np.ndarray):
         """The slots of every node in ``nodes``, grouped by node: slots (T,), each group's first
         position (G,) and size (G,)."""
-        count = self.start[nodes + 1] - self.start[nodes]
-        first = np.cumsum(count) - count
-        return self.slots[np.repeat(self.start[nodes] - first, count) + np.arange(int(count.sum()))], first, count
+        start = self.start[nodes]
+        count = self.start[nodes + 1] - start
+        first = count.cumsum() - count
+        return self.slots[(start - first).repeat(count) + np.arange(first[-1] + count[-1])], first, count
 
     def subset(self, quads: np.ndarray):
         """The quads ``quads`` (K,), or ``ALL`` where they are most of the mesh."""
@@ -169,11 +171,12 @@ def _accept(xy, proposed, quads: _Quads, check, guard):
         check = quads.subset(np.logical_or.reduce(back[quads.ct]).nonzero()[0])
 
 
-def _moved_corner_quality(x, y, a, b, o, tx, ty, ratio_floor):
-    """Scaled Jacobian (R, K) of quads whose corners after a moved node are the nodes b, o, a (R,),
-    CCW, with the node at each of the trial positions tx, ty (R, K), and whether the edge ratio
-    keeps ``ratio_floor`` (R,); only the three corners the node touches change."""
-    ax, ay, bx, by, ox, oy = (v[:, None] for v in (x[a], y[a], x[b], y[b], x[o], y[o]))
+def _moved_corner_quality(abo, tx, ty, ratio_floor):
+    """Scaled Jacobian (R, K) of quads whose corners after a moved node are b, o, a, CCW, at
+    ``abo`` (R, 6) (x of a, b, o, then y), with the node at each of the trial positions tx, ty
+    (R, K), and whether the edge ratio keeps ``ratio_floor`` (R,); only the three corners the node
+    touches change."""
+    ax, bx, ox, ay, by, oy = (abo[:, k, None] for k in range(6))
     inx, iny, outx, outy = tx - ax, ty - ay, bx - tx, by - ty  # edges (a -> moved), (moved -> b)
     box, boy, oax, oay = ox - bx, oy - by, ax - ox, ay - oy  # edges (b -> o), (o -> a): fixed
     l_in, l_out = inx * inx + iny * iny, outx * outx + outy * outy
@@ -204,61 +207,63 @@ def _lift_worst(xy, quads: _Quads, movable, line_ends, guard, rounds: int, below
     for the trials, are kept in ``guard.sj``.
     """
     pool = movable & (np.bincount(quads.ct[:, guard.sj < below].ravel(), minlength=quads.n) > 0)
+    flat = xy.ravel()
     for round_ in range(rounds):
         steps = STEPS[round_ % len(STEPS)]
-        cand = np.flatnonzero(pool)
+        cand = pool.nonzero()[0]
         if not len(cand):
             break
         slot, first, count = quads.slots_of(cand)
         worst = np.minimum.reduceat(guard.sj[slot // 4], first)
         low = worst < below
-        if not low.any():
+        if not np.logical_or.reduce(low):
             break
-        if not low.all():  # the low candidates and their slots
-            cand, worst, slot, count = cand[low], worst[low], slot[np.repeat(low, count)], count[low]
-            first = np.cumsum(count) - count
+        if not np.logical_and.reduce(low):  # the low candidates and their slots
+            cand, worst, slot, count = cand[low], worst[low], slot[low.repeat(count)], count[low]
+            first = count.cumsum() - count
         rank = np.empty(len(cand), dtype=np.int64)
-        rank[np.argsort(worst, kind="stable")] = np.arange(len(cand))  # ties by node: cand is sorted
+        rank[worst.argsort(kind="stable")] = np.arange(len(cand))  # ties by node: cand is sorted
         best = np.full(quads.m, len(cand), dtype=np.int64)  # best-ranked candidate of every quad
-        np.minimum.at(best, slot // 4, np.repeat(rank, count))
+        np.minimum.at(best, slot // 4, rank.repeat(count))
         chosen = np.minimum.reduceat(best[slot // 4], first) == rank  # independent: no shared quad
-        slot, count, chosen = slot[np.repeat(chosen, count)], count[chosen], cand[chosen]
-        first = np.cumsum(count) - count
-        row = np.repeat(np.arange(len(chosen)), count)  # (R,) chosen node of each incident slot
+        slot, count, chosen = slot[chosen.repeat(count)], count[chosen], cand[chosen]
+        first = count.cumsum() - count
+        row = np.arange(len(chosen)).repeat(count)  # (R,) chosen node of each incident slot
         quad = slot // 4
         # trial positions (C, K) of the chosen nodes, scaled to the mean edge of their quads
-        x, y = xy
-        z = x[chosen] + 1j * y[chosen]
-        zq = x[quads.ct[:, quad]] + 1j * y[quads.ct[:, quad]]  # (4, R)
-        local = np.minimum.reduceat(np.abs(zq[NEXT] - zq).mean(axis=0), first)
-        trial = z[:, None] + local[:, None] * steps[None, :]
+        z = flat[chosen] + 1j * flat[chosen + quads.n]
+        p = flat[quads.ct8[:, quad]]  # (8, R)
+        zq = p[:4] + 1j * p[4:]
+        local = np.minimum.reduceat(0.25 * np.add.reduce(np.abs(zq[NEXT] - zq)), first)
+        trial = z[:, None] + local[:, None] * steps
         ends = line_ends[chosen]
         sliding = ends[:, 0] >= 0
-        if sliding.any():  # along the line only
-            a = x[ends[sliding, 0]] + 1j * y[ends[sliding, 0]]
-            d = x[ends[sliding, 1]] + 1j * y[ends[sliding, 1]] - a
-            t = ((z[sliding] - a) / d).real[:, None] + steps.real[None, :] * (local[sliding] / np.abs(d))[:, None]
-            trial[sliding] = a[:, None] + np.clip(t, LIFT_CLIP, 1 - LIFT_CLIP) * d[:, None]
+        if np.logical_or.reduce(sliding):  # along the line only
+            ends = ends[sliding]
+            a = flat[ends[:, 0]] + 1j * flat[ends[:, 0] + quads.n]
+            d = flat[ends[:, 1]] + 1j * flat[ends[:, 1] + quads.n] - a
+            t = ((z[sliding] - a) / d).real[:, None] + steps.real * (local[sliding] / np.abs(d))[:, None]
+            trial[sliding] = a[:, None] + np.minimum(np.maximum(t, LIFT_CLIP), 1 - LIFT_CLIP) * d[:, None]
             trial[sliding, 0] = z[sliding]
-        sj, keeps = _moved_corner_quality(x, y, quads.prev[slot], quads.next[slot], quads.opposite[slot],
-                                          trial.real[row], trial.imag[row], guard.ratio_floor[quad])
+        abo = p[ABO[slot % 4], np.arange(len(slot))[:, None]]  # (R, 6)
+        sj, keeps = _moved_corner_quality(abo, trial.real[row], trial.imag[row], guard.ratio_floor[quad])
         score = np.where(keeps, sj, -np.inf)  # (R, K)
         lowest = np.minimum.reduceat(score, first, axis=0)  # (C, K)
         total = np.add.reduceat(np.maximum(score, -1.0), first, axis=0)
         # the highest minimum; among trials within 1e-9 of it (a corner no trial can change often
         # decides the minimum) the highest sum
-        tied = lowest >= lowest.max(axis=1, keepdims=True) - 1e-9
-        choice = np.argmax(np.where(tied, total, -np.inf), axis=1)
+        tied = lowest >= np.maximum.reduce(lowest, axis=1)[:, None] - 1e-9
+        choice = np.where(tied, total, -np.inf).argmax(axis=1)
         pick = trial[np.arange(len(chosen)), choice]
-        xy = xy.copy()
-        xy[0, chosen], xy[1, chosen] = pick.real, pick.imag
-        moved = np.repeat(choice != 0, count)  # (R,) slots of moved nodes
+        flat = flat.copy()
+        flat[chosen], flat[chosen + quads.n] = pick.real, pick.imag
+        moved = (choice != 0).repeat(count)  # (R,) slots of moved nodes
         changed = quad[moved]  # each quad once: the chosen nodes share none
         pool[chosen[choice == 0]] = False  # tried and stayed: retried only if something around moves
         pool[quads.ct[:, changed]] = True
         pool &= movable
         guard.sj[changed] = sj[moved, choice[row[moved]]]
-    return xy
+    return flat.reshape(2, quads.n)
 
 
 def smooth(
