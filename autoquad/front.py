@@ -52,8 +52,8 @@ def _resample(coords: np.ndarray, spacing) -> tuple[np.ndarray, np.ndarray]:
     n = len(coords)
     if spacing is None:
         return coords, np.arange(n)
-    start, vec = coords, np.roll(coords, -1, axis=0) - coords
-    length = np.linalg.norm(vec, axis=1)
+    start, vec = coords, np.concatenate([coords[1:], coords[:1]]) - coords
+    length = _norm(vec)
     if callable(spacing):
         probe = np.linspace(0.0, 1.0, 5)
         along = start[:, None, :] + probe[None, :, None] * vec[:, None, :]
@@ -63,10 +63,15 @@ def _resample(coords: np.ndarray, spacing) -> tuple[np.ndarray, np.ndarray]:
         pieces = np.maximum(1, np.rint(length / spacing))
     refuse_pieces(float(pieces.sum()), "the front's spacing")  # before the int64 cast and the arrays
     pieces = pieces.astype(np.int64)
-    edge = np.repeat(np.arange(n), pieces)
-    step = np.arange(len(edge)) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+    edge = np.arange(n).repeat(pieces)
+    step = np.arange(len(edge)) - (pieces.cumsum() - pieces).repeat(pieces)
     t = (step / pieces[edge])[:, None]
     return start[edge] + t * vec[edge], edge
+
+
+def _norm(vec: np.ndarray) -> np.ndarray:
+    """(n,) lengths of vectors (n, 2), as np.linalg.norm(vec, axis=1) computes them."""
+    return np.sqrt(np.add.reduce(vec * vec, axis=1))
 
 
 def _unique_rows(xy: np.ndarray):
@@ -108,14 +113,15 @@ def _split_at_touches(rings: list[np.ndarray]) -> tuple[list[np.ndarray], list[n
     return [all_xy[k] for k in pieces], [local[all_edge[k]] for k in pieces]
 
 
-def _pslg(domain: Domain, part: int, spacing=None):
-    """Vertices, segments, segment ids (global ring, edge) and hole points of one part.
+def _pslg(domain: Domain, part: int, spacing=None, rings=None):
+    """Vertices, segments, segment ids (global ring, edge) and hole points of one part
+    (``rings``: ``domain.rings()``, if the caller has them).
 
     Rings touching at a point share one vertex there: coincident vertices are merged and an edge
     with another ring's vertex inside is split at it (both halves keep the edge's id), so Triangle
     never sees a repeated vertex or a vertex inside a segment (both can crash it).
     """
-    rings = domain.rings()
+    rings = domain.rings() if rings is None else rings
     ids = [r for r, (p, _) in enumerate(rings) if p == part]
     split_xy, split_src = _split_at_touches([rings[r][1] for r in ids])
     verts, segs, ring_ids, edge_ids = [], [], [], []
@@ -147,11 +153,15 @@ def _check_pslg(verts: np.ndarray, segs: np.ndarray, part: int, boundary: int) -
     are inner seeds, kept clear of the boundary by construction: only their distinctness is tested."""
     problem, point = "", None
     distinct, _, count = _unique_rows(verts)
-    keys, _, seg_count = _unique_rows(np.sort(segs, axis=1))
+    lo, hi = segs.min(axis=1), segs.max(axis=1)
+    order = pair_order(lo, hi, len(verts))
+    lo, hi = lo[order], hi[order]
+    bad = lo == hi  # zero-length, or the same as the segment before it
+    bad[1:] |= (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1])
     if (count > 1).any():
         problem, point = "a repeated vertex", distinct[np.argmax(count > 1)]
-    elif (keys[:, 0] == keys[:, 1]).any() or (seg_count > 1).any():
-        problem, point = "a zero-length or repeated segment", verts[keys[np.argmax((keys[:, 0] == keys[:, 1]) | (seg_count > 1)), 0]]
+    elif bad.any():
+        problem, point = "a zero-length or repeated segment", verts[lo[np.argmax(bad)]]
     else:
         lines = shapely.linestrings(verts[segs])
         vertex, seg = shapely.STRtree(lines).query(shapely.points(verts[:boundary]), predicate="intersects")
@@ -198,7 +208,7 @@ def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 
     rings = [np.asarray(r.coords) for r in [poly.exterior, *poly.interiors]]
     vec = np.concatenate([np.diff(r, axis=0) for r in rings])
     start = np.concatenate([r[:-1] for r in rings])
-    length = np.linalg.norm(vec, axis=1)
+    length = _norm(vec)
     turn = 0.25 * np.angle(np.sum(length * np.exp(4j * np.arctan2(vec[:, 1], vec[:, 0]))))
     axis_u = np.array([np.cos(turn), np.sin(turn)])
     axis_v = np.array([-axis_u[1], axis_u[0]])
@@ -207,8 +217,9 @@ def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 
     spacing = _commensurate_pitch(local, float(length.max()), spacing)
     lo = np.floor(local.min(axis=0) / spacing)
     hi = np.ceil(local.max(axis=0) / spacing)
-    i, j = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1), indexing="ij")
-    xy = origin + spacing * (i.reshape(-1, 1) * axis_u + j.reshape(-1, 1) * axis_v)
+    i, j = np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1)
+    i, j = i.repeat(len(j)), np.tile(j, len(i))  # every (i, j), i major
+    xy = origin + spacing * (i[:, None] * axis_u + j[:, None] * axis_v)
     xy = xy[shapely.contains_xy(poly, xy[:, 0], xy[:, 1])]
     edges = shapely.linestrings(np.concatenate([np.stack([r[:-1], r[1:]], axis=1) for r in rings]))
     near = shapely.STRtree(edges).query(shapely.points(xy), predicate="dwithin", distance=clearance * spacing)[0]
@@ -287,12 +298,12 @@ def triangulate(domain, min_angle: float = 30.0, max_area: float | None = None, 
     if not 0.0 < min_angle <= 33.0:
         raise OptionError(f"min_angle: expected a value in (0, 33] degrees (Triangle may not terminate above), got {min_angle}")
     points, tris, seg_edges, seg_ring, seg_edge = [], [], [], [], []
-    offset = 0
+    offset, rings = 0, domain.rings()
     for part in range(len(domain.polygon.geoms)):
         inner, step = np.empty((0, 2)), spacing
         if seeds and spacing is not None and not callable(spacing):
             inner, step = lattice_seeds(domain, part, float(spacing))
-        verts, segs, ring_ids, edge_ids, holes = _pslg(domain, part, step)
+        verts, segs, ring_ids, edge_ids, holes = _pslg(domain, part, step, rings)
         # a lattice front's boundary is already cut to the pitch: a quality triangulation needs
         # few more points (at most 9.2 per boundary point over the data sets), unless a corner is
         # too sharp for any quality mesh (a 1e-5 rad wedge asks for ~1e6 triangles): cap there
@@ -369,7 +380,7 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
     cells = np.concatenate(pieces)
     lo, hi = keys // n, keys % n
     coords = np.concatenate(
-        [points, 0.5 * (points[lo] + points[hi]), points[quads].mean(axis=1), points[tris].mean(axis=1)]
+        [points, 0.5 * (points[lo] + points[hi]), np.add.reduce(points[quads], axis=1) / 4, np.add.reduce(points[tris], axis=1) / 3]
     )
 
     # boundary: each outer segment's two halves, in the direction its one cell runs it (domain on

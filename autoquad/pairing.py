@@ -33,12 +33,13 @@ def candidate_pairs(points: np.ndarray, tris: np.ndarray):
     Jacobian (P,).
     """
     t = len(tris)
-    ends = tris[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2)  # side k of triangle i at row 3i+k
+    ends = tris[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)  # side k of triangle i at row 3i+k
     opposite = tris[:, [2, 0, 1]].ravel()
     lo, hi = np.minimum(ends[:, 0], ends[:, 1]), np.maximum(ends[:, 0], ends[:, 1])
     keys = lo * np.int64(len(points)) + hi
     order = pair_order(lo, hi, len(points))
-    same = np.flatnonzero(keys[order][1:] == keys[order][:-1])
+    ordered = keys[order]
+    same = (ordered[1:] == ordered[:-1]).nonzero()[0]
     first, second = order[same], order[same + 1]
     pairs = np.stack([first // 3, second // 3], axis=1)
     a, b = ends[first, 0], ends[first, 1]
