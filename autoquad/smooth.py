@@ -28,8 +28,10 @@ sweep the nodes of quads breaking a guard are put back, and the quads around the
 until none breaks one: the mesh stays valid, its minimum never drops and no edge collapses.
 
 Positions are kept as one (2, n) array, x then y, so that a quad's eight corner coordinates are
-one gather (``_Quads.ct8``); the scores of the quads are kept (``_Guard.sj``) and computed again
-only for quads with a moved corner.
+one gather (``_Quads.ct8``) and its best-fit square a few row operations on it (elementwise: a
+matrix product or einsum would round by memory alignment and BLAS threads). Every quad's
+score is kept (``_Guard.sj``) and computed again only where a corner moved; where most quads are
+active a sweep works on all of them, since gathering the subset would cost more than it saves.
 """
 
 from __future__ import annotations
@@ -45,8 +47,6 @@ __all__ = ["smooth", "scaled_jacobian"]
 SQUARE = np.array([-1 - 1j, 1 - 1j, 1 + 1j, -1 + 1j])
 NEXT, PREV, OPPOSITE = [1, 2, 3, 0], [3, 0, 1, 2], [2, 3, 0, 1]
 NEXT8, PREV8 = NEXT + [4 + k for k in NEXT], PREV + [4 + k for k in PREV]  # on (x_0..x_3, y_0..y_3)
-_FIT = 0.25 + np.outer(SQUARE, SQUARE.conj()) / 8  # corner k of the best-fit square: sum_j F[k, j] z_j
-FIT = np.block([[_FIT.real, -_FIT.imag], [_FIT.imag, _FIT.real]])  # (8, 8) on (x_0..x_3, y_0..y_3)
 SJ_FLOOR, RATIO_FLOOR = 0.2, 0.1
 TINY = 1e-300
 LIFT_RADII = (0.5, 0.15)  # trial steps of the max-min pass, in mean edge lengths
@@ -130,8 +130,16 @@ class _Quads:
         """(2, n) mean over the quads ``quads`` (indices or ``ALL``) of each corner of their
         best-fit square, for the nodes all of whose quads are in ``quads`` (less elsewhere)."""
         ct8 = self.ct8[:, quads]
-        proposal = np.einsum("kj,jq->kq", FIT, xy.ravel()[ct8])  # (8, K); einsum: no BLAS threads
-        total = np.bincount(ct8.ravel(), proposal.ravel(), 2 * self.n)
+        p = xy.ravel()[ct8]
+        x, y = p[:4], p[4:]
+        # a = sum conj(r_k) z_k / 8 = (ax, ay); corner k of the square is c + a r_k, with s = ax + ay
+        # and d = ax - ay: x (cx - d, cx + s, cx + d, cx - s), y (cy - s, cy - d, cy + s, cy + d)
+        ax = 0.125 * ((x[1] + x[2] - x[0] - x[3]) + (y[2] + y[3] - y[0] - y[1]))
+        ay = 0.125 * ((x[0] + x[1] - x[2] - x[3]) + (y[1] + y[2] - y[0] - y[3]))
+        s, d = ax + ay, ax - ay
+        cx, cy = 0.25 * np.add.reduce(x), 0.25 * np.add.reduce(y)
+        proposal = np.stack([cx - d, cx + s, cx + d, cx - s, cy - s, cy - d, cy + s, cy + d])  # (8, K)
+        total = np.bincount(ct8.ravel(), proposal.ravel(), 2 * self.n)  # elementwise: no BLAS, no SIMD sums
         return (total * self.inv_valence).reshape(2, self.n)
 
 
@@ -266,6 +274,27 @@ def _lift_worst(xy, quads: _Quads, movable, line_ends, guard, rounds: int, below
     return flat.reshape(2, quads.n)
 
 
+def _sweep(xy, quads: _Quads, movable, sliding, guard, sweeps: int, settled: float):
+    """Positions (2, n) after ``sweeps`` ideal-square sweeps of the movable nodes (n,) bool of
+    quads scoring under 1 - ``settled``; ``sliding`` (nodes, previous, next neighbour on their
+    line), each (S,). The moved quads' scores are kept in ``guard.sj``."""
+    slide, prv, nxt = sliding
+    for _ in range(sweeps):
+        restless = np.bincount(quads.ct[:, guard.sj < 1.0 - settled].ravel(), minlength=quads.n) > 0
+        restless &= movable
+        if not np.logical_or.reduce(restless):
+            break
+        active = quads.subset(np.logical_or.reduce(restless[quads.ct]).nonzero()[0])
+        proposed = np.where(restless, quads.ideal_square(xy, active), xy)
+        if len(slide):  # projected on the line through the neighbours, kept between them
+            a, d = xy[:, prv], xy[:, nxt] - xy[:, prv]
+            t = np.add.reduce((proposed[:, slide] - a) * d) / np.add.reduce(d * d)
+            t = np.minimum(np.maximum(t, SWEEP_CLIP), 1 - SWEEP_CLIP)
+            proposed[:, slide] = np.where(restless[slide], a + t * d, xy[:, slide])
+        xy = _accept(xy, proposed, quads, active, guard)
+    return xy
+
+
 def smooth(
     mesh: Mesh,
     sweeps: int = 8,
@@ -303,18 +332,7 @@ def smooth(
     xy0 = (mesh.points.T - origin[:, None]) / scale  # (2, n)
     xy = xy0
     guard = _Guard(xy.ravel()[quads.ct8])
-    for _ in range(sweeps):
-        restless = np.bincount(quads.ct[:, guard.sj < 1.0 - settled].ravel(), minlength=n) > 0
-        restless &= movable
-        if not restless.any():
-            break
-        active = quads.subset(np.logical_or.reduce(restless[quads.ct]).nonzero()[0])
-        proposed = np.where(restless, quads.ideal_square(xy, active), xy)
-        if len(slide):
-            a, d = xy[:, prv], xy[:, nxt] - xy[:, prv]
-            t = np.clip(((proposed[:, slide] - a) * d).sum(axis=0) / (d * d).sum(axis=0), SWEEP_CLIP, 1 - SWEEP_CLIP)
-            proposed[:, slide] = np.where(restless[slide], a + t * d, xy[:, slide])
-        xy = _accept(xy, proposed, quads, active, guard)
+    xy = _sweep(xy, quads, movable, (slide, prv, nxt), guard, sweeps, settled)
     line_ends = np.full((n, 2), -1, dtype=np.int64)
     line_ends[slide, 0], line_ends[slide, 1] = prv, nxt
     xy = _lift_worst(xy, quads, movable, line_ends, guard, lift_rounds, lift_below)

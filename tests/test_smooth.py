@@ -159,3 +159,62 @@ def test_max_min_pass_lifts_the_worst_quads():
     worst_lifted = np.sort(scaled_jacobian(lifted.points, lifted.corners))[:2]
     assert np.isclose(worst_lifted[0], worst_plain[0]) and worst_lifted[1] >= worst_plain[1] + 0.1
     check(lifted)
+
+
+def _smoothing_state(mesh):
+    """The smoothing's set-up for ``mesh`` as :func:`smooth` makes it (unit frame, roles, guard)."""
+    from autoquad import smooth as S
+
+    quads = S._Quads(mesh.corners, mesh.n_points)
+    slide, prv, nxt, fixed = S.sliding_nodes(mesh.n_points, mesh.boundary_edges, mesh.boundary_segment)
+    movable = np.ones(mesh.n_points, dtype=bool)
+    movable[fixed] = False
+    xy = (mesh.points.T - mesh.points.min(axis=0)[:, None]) / np.ptp(mesh.points, axis=0).max()
+    return S, quads, (slide, prv, nxt), movable, xy, S._Guard(xy.ravel()[quads.ct8])
+
+
+@pytest.mark.parametrize("name", ["hexagon", "ninegon", "star40"])
+def test_the_kept_scores_are_the_scores_of_the_smoothed_positions(name):
+    """The sweeps and the max-min pass keep every quad's scaled Jacobian instead of scoring all
+    quads again (the lift keeps the score it computed for the chosen trial): bit for bit the
+    score of the final positions."""
+    mesh = coarse_mesh(DOMAINS[name], front="split")
+    S, quads, sliding, movable, xy, guard = _smoothing_state(mesh)
+    xy = S._sweep(xy, quads, movable, sliding, guard, 8, 1e-5)
+    np.testing.assert_array_equal(guard.sj, S._quality_of(xy.ravel()[quads.ct8])[0])
+    ends = np.full((mesh.n_points, 2), -1)
+    ends[sliding[0], 0], ends[sliding[0], 1] = sliding[1], sliding[2]
+    lifted = S._lift_worst(xy, quads, movable, ends, guard, 4, 0.8)
+    assert (lifted != xy).any()  # the max-min pass moved nodes
+    np.testing.assert_array_equal(guard.sj, S._quality_of(lifted.ravel()[quads.ct8])[0])
+
+
+def test_all_quads_and_the_same_quads_as_a_subset_give_the_same_sweep():
+    """A sweep works on every quad (``ALL``) where most are active: the same proposals and the
+    same accepted positions as for the subset of all their indices."""
+    mesh = coarse_mesh(DOMAINS["ninegon"], front="split")
+    S, quads, sliding, movable, xy, guard = _smoothing_state(mesh)
+    every = np.arange(mesh.n_cells)
+    assert quads.subset(every) is S.ALL and quads.subset(every[:10]) is not S.ALL
+    np.testing.assert_array_equal(quads.ideal_square(xy, S.ALL), quads.ideal_square(xy, every))
+    proposed = np.where(movable, quads.ideal_square(xy, S.ALL), xy)
+    other = S._Guard(xy.ravel()[quads.ct8])
+    np.testing.assert_array_equal(S._accept(xy, proposed, quads, S.ALL, guard),
+                                  S._accept(xy, proposed, quads, every, other))
+    np.testing.assert_array_equal(guard.sj, other.sj)
+
+
+def test_the_ideal_square_of_a_quad_is_its_best_fit_square():
+    """On a mesh of one quad the proposals are the corners of the least-squares square c + a r_k:
+    a rotated, scaled, moved square is its own fit, and the fit of any quad is the one numpy's
+    least squares finds."""
+    from autoquad import smooth as S
+
+    one = S._Quads(np.array([[0, 1, 2, 3]]), 4)
+    square = (2.0 - 1.5j) + (0.7 + 0.4j) * S.SQUARE
+    np.testing.assert_allclose(one.ideal_square(np.stack([square.real, square.imag]), S.ALL),
+                               np.stack([square.real, square.imag]), atol=1e-14)
+    z = np.array([0.1 + 0.0j, 1.3 + 0.2j, 0.9 + 1.1j, -0.2 + 0.8j])
+    (c, a), *_ = np.linalg.lstsq(np.stack([np.ones(4), S.SQUARE], axis=1), z, rcond=None)
+    fit = one.ideal_square(np.stack([z.real, z.imag]), np.array([0]))
+    np.testing.assert_allclose(fit[0] + 1j * fit[1], c + a * S.SQUARE, atol=1e-14)
