@@ -112,7 +112,7 @@ class _Quads:
         valence = np.bincount(corners.ravel(), minlength=n)
         self.start = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(valence, out=self.start[1:])
-        self.inv_valence = np.tile(1.0 / np.maximum(valence, 1), 2)  # (2n,)
+        self.valence = np.tile(np.maximum(valence, 1).astype(np.float64), 2)  # (2n,)
 
     def slots_of(self, nodes: np.ndarray):
         """The slots of every node in ``nodes``, grouped by node: slots (T,), each group's first
@@ -132,15 +132,14 @@ class _Quads:
         ct8 = self.ct8[:, quads]
         p = xy.ravel()[ct8]
         x, y = p[:4], p[4:]
-        # a = sum conj(r_k) z_k / 8 = (ax, ay); corner k of the square is c + a r_k, with s = ax + ay
-        # and d = ax - ay: x (cx - d, cx + s, cx + d, cx - s), y (cy - s, cy - d, cy + s, cy + d)
+        # with sum conj(r_k) = 0, a = sum conj(r_k) z_k / 8 = (ax, ay) from conj(r) = (-1+1j, 1+1j, 1-1j, -1-1j)
         ax = 0.125 * ((x[1] + x[2] - x[0] - x[3]) + (y[2] + y[3] - y[0] - y[1]))
         ay = 0.125 * ((x[0] + x[1] - x[2] - x[3]) + (y[1] + y[2] - y[0] - y[3]))
-        s, d = ax + ay, ax - ay
         cx, cy = 0.25 * np.add.reduce(x), 0.25 * np.add.reduce(y)
-        proposal = np.stack([cx - d, cx + s, cx + d, cx - s, cy - s, cy - d, cy + s, cy + d])  # (8, K)
+        proposal = np.stack([cx - ax + ay, cx + ax + ay, cx + ax - ay, cx - ax - ay,  # c + a r_k, k = 0..3
+                             cy - ay - ax, cy + ay - ax, cy + ay + ax, cy - ay + ax])  # (8, K)
         total = np.bincount(ct8.ravel(), proposal.ravel(), 2 * self.n)  # elementwise: no BLAS, no SIMD sums
-        return (total * self.inv_valence).reshape(2, self.n)
+        return (total / self.valence).reshape(2, self.n)
 
 
 class _Guard:
