@@ -47,6 +47,7 @@ __all__ = ["smooth", "scaled_jacobian"]
 SQUARE = np.array([-1 - 1j, 1 - 1j, 1 + 1j, -1 + 1j])
 NEXT, PREV, OPPOSITE = [1, 2, 3, 0], [3, 0, 1, 2], [2, 3, 0, 1]
 NEXT8, PREV8 = NEXT + [4 + k for k in NEXT], PREV + [4 + k for k in PREV]  # on (x_0..x_3, y_0..y_3)
+R_RE, R_IM = SQUARE.real[:, None], SQUARE.imag[:, None]  # (4, 1)
 SJ_FLOOR, RATIO_FLOOR = 0.2, 0.1
 TINY = 1e-300
 LIFT_RADII = (0.5, 0.15)  # trial steps of the max-min pass, in mean edge lengths
@@ -89,9 +90,11 @@ def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
     ends = edges.ravel()
     order = stable_order(ends, n)
     node, other = ends[order], edges[:, ::-1].ravel()[order]
-    on_line = np.repeat(line, 2)[order]
-    first = np.flatnonzero(np.r_[True, node[1:] != node[:-1]])
-    count = np.diff(np.r_[first, len(node)])
+    on_line = line.repeat(2)[order]
+    new = np.ones(len(node), dtype=bool)
+    new[1:] = node[1:] != node[:-1]
+    first = new.nonzero()[0]
+    count = np.append(first[1:], len(node)) - first
     two = first[count == 2]
     slides = (on_line[two] == on_line[two + 1]) & (on_line[two] >= 0)
     fixed = np.ones(len(first), dtype=bool)
@@ -136,8 +139,8 @@ class _Quads:
         ax = 0.125 * ((x[1] + x[2] - x[0] - x[3]) + (y[2] + y[3] - y[0] - y[1]))
         ay = 0.125 * ((x[0] + x[1] - x[2] - x[3]) + (y[1] + y[2] - y[0] - y[3]))
         cx, cy = 0.25 * np.add.reduce(x), 0.25 * np.add.reduce(y)
-        proposal = np.stack([cx - ax + ay, cx + ax + ay, cx + ax - ay, cx - ax - ay,  # c + a r_k, k = 0..3
-                             cy - ay - ax, cy + ay - ax, cy + ay + ax, cy - ay + ax])  # (8, K)
+        # c + a r_k, k = 0..3: x (cx - ax + ay, cx + ax + ay, cx + ax - ay, cx - ax - ay), y likewise
+        proposal = np.concatenate([(cx + R_RE * ax) - R_IM * ay, (cy + R_RE * ay) + R_IM * ax])  # (8, K)
         total = np.bincount(ct8.ravel(), proposal.ravel(), 2 * self.n)  # elementwise: no BLAS, no SIMD sums
         return (total / self.valence).reshape(2, self.n)
 
@@ -327,7 +330,7 @@ def smooth(
     quads = _Quads(corners, n)
     # a unit frame: scores stay in range for any coordinates; nodes that do not move keep their bits
     origin = mesh.points.min(axis=0)
-    scale = float(np.ptp(mesh.points, axis=0).max()) or 1.0
+    scale = float((mesh.points.max(axis=0) - origin).max()) or 1.0
     xy0 = (mesh.points.T - origin[:, None]) / scale  # (2, n)
     xy = xy0
     guard = _Guard(xy.ravel()[quads.ct8])
