@@ -202,7 +202,9 @@ def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 
     mean of 4 x edge angle), anchored at the start of the longest edge, its pitch adjusted to
     fit the ring vertices (:func:`_commensurate_pitch`), so a Delaunay
     triangulation of it is right isosceles triangles that pair into squares aligned with the
-    boundary. Points closer than ``clearance`` x pitch to the boundary are dropped.
+    boundary. Points closer than ``clearance`` x pitch to the boundary are dropped: all of them in
+    a part at most 2 ``clearance`` pitches wide across either lattice axis (no point inside it is
+    farther from the boundary than half that), which is then not searched.
     """
     poly = domain.polygon.geoms[part]
     rings = [np.asarray(r.coords) for r in [poly.exterior, *poly.interiors]]
@@ -215,12 +217,16 @@ def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 
     origin = start[np.argmax(length)]
     local = (start - origin) @ np.stack([axis_u, axis_v], axis=1)
     spacing = _commensurate_pitch(local, float(length.max()), spacing)
+    if (local.max(axis=0) - local.min(axis=0)).min() < 2 * clearance * spacing * (1 - 1e-9):
+        return np.empty((0, 2)), spacing
     lo = np.floor(local.min(axis=0) / spacing)
     hi = np.ceil(local.max(axis=0) / spacing)
     i, j = np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1)
     i, j = i.repeat(len(j)), np.tile(j, len(i))  # every (i, j), i major
     xy = origin + spacing * (i[:, None] * axis_u + j[:, None] * axis_v)
     xy = xy[shapely.contains_xy(poly, xy[:, 0], xy[:, 1])]
+    if not len(xy):
+        return xy, spacing
     edges = shapely.linestrings(np.concatenate([np.stack([r[:-1], r[1:]], axis=1) for r in rings]))
     near = shapely.STRtree(edges).query(shapely.points(xy), predicate="dwithin", distance=clearance * spacing)[0]
     far = np.ones(len(xy), dtype=bool)

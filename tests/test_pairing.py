@@ -119,6 +119,28 @@ def test_lattice_seeds_keep_clear_of_the_boundary():
     assert dist.min() > 0.7 * nearest[0]
 
 
+@pytest.mark.parametrize("width", [1.0, 1.3, 1.45, 2.0, 3.0])
+def test_narrow_parts_get_the_seeds_farther_than_the_clearance_from_the_boundary(width):
+    """A rectangle ``width`` pitches across, turned 30 degrees: under 1.4 pitches wide no point is
+    0.7 pitch from its boundary, so it gets no seeds (without being searched); wider, it gets
+    exactly the lattice points farther than that, as a brute-force distance finds them."""
+    box = shapely.affinity.rotate(shapely.box(0.0, 0.0, 20.0, width), 30.0, origin=(0, 0))
+    d = as_domain(box)
+    seeds, pitch = lattice_seeds(d, 0, 1.0)
+    assert pitch == 1.0  # 20 pitches along the longest edge
+    # the whole lattice of the box, by brute force
+    u = np.array([np.cos(np.pi / 6), np.sin(np.pi / 6)])
+    v = np.array([-u[1], u[0]])
+    i, j = np.meshgrid(np.arange(-2, 23), np.arange(-2, 6), indexing="ij")
+    grid = i.reshape(-1, 1) * u + j.reshape(-1, 1) * v
+    inside = shapely.contains_xy(box, grid[:, 0], grid[:, 1])
+    far = shapely.distance(box.boundary, shapely.points(grid)) > 0.7
+    expected = grid[inside & far]
+    assert len(seeds) == len(expected) and (len(seeds) > 0 or width < 2.0)
+    if len(seeds):
+        assert np.abs(np.sort(seeds, axis=0) - np.sort(expected, axis=0)).max() < 1e-9
+
+
 def test_pair_is_registered_and_meshes_every_kind():
     assert FRONTS["pair"] is pair
     for kind in ("quad4", "quad9", "quad17"):
