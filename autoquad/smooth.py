@@ -46,7 +46,6 @@ __all__ = ["smooth", "scaled_jacobian"]
 
 SQUARE = np.array([-1 - 1j, 1 - 1j, 1 + 1j, -1 + 1j])
 NEXT, PREV, OPPOSITE = [1, 2, 3, 0], [3, 0, 1, 2], [2, 3, 0, 1]
-NEXT8, PREV8 = NEXT + [4 + k for k in NEXT], PREV + [4 + k for k in PREV]  # on (x_0..x_3, y_0..y_3)
 R_RE, R_IM = SQUARE.real[:, None], SQUARE.imag[:, None]  # (4, 1)
 SJ_FLOOR, RATIO_FLOOR = 0.2, 0.1
 TINY = 1e-300
@@ -61,10 +60,10 @@ STEPS = [np.r_[0j, r * np.exp(0.25j * np.pi * np.arange(8))] for r in LIFT_RADII
 def _quality_of(p: np.ndarray):
     """Scaled Jacobian (M,) and shortest / longest edge (M,) of quads with corner coordinates
     p (8, M): x of corners 0..3, then y."""
-    e = p[NEXT8] - p  # edge k leaves corner k
-    l2 = e[:4] * e[:4] + e[4:] * e[4:]
-    before = e[PREV8]
-    cross = before[:4] * e[4:] - before[4:] * e[:4]
+    px, py = p[:4], p[4:]
+    ex, ey = px[NEXT] - px, py[NEXT] - py  # edge k leaves corner k
+    l2 = ex * ex + ey * ey
+    cross = ex[PREV] * ey - ey[PREV] * ex
     sj = (cross / np.sqrt(np.maximum(l2 * l2[PREV], TINY))).min(axis=0)
     return sj, np.sqrt(l2.min(axis=0) / np.maximum(l2.max(axis=0), TINY))
 
