@@ -26,12 +26,14 @@ from functools import lru_cache
 import numpy as np
 import shapely
 
+from .arrays import pair_groups, unique_ints
 from .elements import element, sampled_det_j
 from .errors import AreaError, AutoquadError, ConformityError, ElementError
 from .geometry import Domain
 from .graph import components
 from .limits import POSITION_RTOL, position_tolerance
 from .mesh import LOCAL_EDGES, Mesh
+from .near import near_segments, segment_distance
 from .prepare import TOLERANCE, merge_distance
 
 __all__ = ["check", "corner_cross", "element_areas"]
@@ -176,10 +178,8 @@ def _check_hanging(mesh: Mesh, boundary: np.ndarray, tol: float):
     length = np.linalg.norm(along, axis=1)
     long = np.flatnonzero(length > 2 * tol)
     step = along[long] * (tol / length[long])[:, None]
-    lines = shapely.linestrings(np.stack([ends[long, 0] + step, ends[long, 1] - step], axis=1))
-    nodes = np.unique(boundary)
-    pts = shapely.points(mesh.points[nodes])
-    pi, li = shapely.STRtree(lines).query(pts, predicate="dwithin", distance=HANGING_SHARE * tol)
+    nodes = unique_ints(boundary)
+    pi, li = near_segments(mesh.points[nodes], ends[long, 0] + step, ends[long, 1] - step, HANGING_SHARE * tol)
     li = long[li]
     node = nodes[pi]
     xy, ends = mesh.points[node], mesh.points[boundary[li]]
@@ -260,7 +260,7 @@ def _check_duplicates(mesh: Mesh, tol: float):
         return
     # neighbours in y within a chain may still be far apart in x; both nodes of every pair within
     # tol are among them, so the exact distance test needs only these suspects
-    suspects = np.unique(np.concatenate([ids[:-1][same], ids[1:][same]]))
+    suspects = unique_ints(np.concatenate([ids[:-1][same], ids[1:][same]]))
     points = shapely.points(mesh.points[suspects])
     i, j = shapely.STRtree(points).query(points, predicate="dwithin", distance=tol)
     a, b = suspects[i[i < j]], suspects[j[i < j]]
@@ -287,13 +287,6 @@ def _input_segments(domain):
     return np.concatenate([r[:-1] for r in rings]), np.concatenate([r[1:] for r in rings]), offsets
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(P,) distance of points p (P, 2) to segments a -> b (P, 2)."""
-    ab = b - a
-    t = np.clip(((p - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), np.finfo(float).tiny), 0.0, 1.0)
-    return np.linalg.norm(p - a - t[:, None] * ab, axis=1)
-
-
 def _off_boundary(mesh: Mesh, domain, probes: np.ndarray, tol: float) -> np.ndarray:
     """(3, B) True where a probe (ends and midpoint of each boundary edge) is off the boundary.
 
@@ -312,15 +305,12 @@ def _off_boundary(mesh: Mesh, domain, probes: np.ndarray, tol: float) -> np.ndar
             tagged[tagged] = seg[tagged] < ring_len
         flat = offsets[ring[tagged]] + seg[tagged]
         for k in range(3):
-            off[k, tagged] = _segment_distance(probes[k][tagged], starts[flat], ends[flat]) > tol
+            off[k, tagged] = segment_distance(probes[k][tagged], starts[flat], ends[flat]) > tol
     rest = np.flatnonzero(~tagged)
     if len(rest):  # against every input edge near it (a tree of the edges, not the whole boundary)
         starts, ends, _ = _input_segments(domain)
-        pts = shapely.points(probes[:, rest].reshape(-1, 2))
-        near, _ = shapely.STRtree(shapely.linestrings(np.stack([starts, ends], axis=1))).query(
-            pts, predicate="dwithin", distance=tol
-        )
-        on = np.zeros(len(pts), dtype=bool)
+        near, _ = near_segments(probes[:, rest].reshape(-1, 2), starts, ends, tol)
+        on = np.zeros(3 * len(rest), dtype=bool)
         on[near] = True
         off[:, rest] = ~on.reshape(3, -1)
     return off
@@ -502,8 +492,10 @@ def check(mesh: Mesh, domain=None, rtol: float = 1e-9, *, full: bool = False, to
 # --------------------------------------------------------------------------------------------
 # the lattice proof
 
-PROOF_MIN_ELEMENTS = 1 << 16  # below this (or PROOF_MIN_DIVISION elements per coarse quad) the
-PROOF_MIN_DIVISION = 16  # full check is as fast: the proof's fixed cost is the coarse mesh's check
+PROOF_MIN_ELEMENTS = 1 << 12  # below this (or PROOF_MIN_DIVISION elements per coarse quad) the
+PROOF_MIN_DIVISION = 8  # full check is as fast: the proof's fixed cost is the coarse mesh's check
+# (measured: countries at divisions 2, 4 per quad: proof 6.5 ms, full 2.9; divisions 3: 6.3 and
+# 7.1; a 1e5 water2 at 12.5 per quad: 85 and 133 ms)
 
 
 def lattice_proof(mesh: Mesh, domain, tol: float, rtol: float, slack: float = 0.0) -> bool:
@@ -570,9 +562,8 @@ def lattice_proof(mesh: Mesh, domain, tol: float, rtol: float, slack: float = 0.
     sides = _SideStore(table, steps)
     used = np.zeros(mesh.n_points, dtype=bool)
     total_area = 0.0
-    groups, group_of = np.unique(np.stack([m, n], axis=1), axis=0, return_inverse=True)
-    for g, (mu, nv) in enumerate(groups.tolist()):
-        qs = np.flatnonzero(group_of.ravel() == g)
+    groups = pair_groups(m, n)
+    for mu, nv, qs in groups:
         if len(groups) == 1:
             c = mesh.cells.reshape(len(qs), nv, mu, kind.n_nodes)
         else:

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .arrays import pair_groups, ranks, unique_ints
 from .elements import element
 from .errors import OptionError
 from .limits import refuse_size, refuse_unresolved
@@ -66,7 +67,7 @@ def _compact_corners(mesh: Mesh):
     corners = mesh.corners
     if mesh.kind == "quad4" and np.bincount(corners.ravel(), minlength=mesh.n_points).all():
         return mesh.points, corners.astype(np.int64, copy=False), np.arange(mesh.n_points), True
-    used, quads = np.unique(corners, return_inverse=True)
+    used, quads = unique_ints(corners, inverse=True)
     remap = np.full(mesh.n_points, -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
     return mesh.points[used], quads.reshape(-1, 4).astype(np.int64), remap, False
@@ -97,13 +98,6 @@ def _edge_counts(table, quads, cu, cv):
             f"on the edge between coarse quads {owners.tolist()} (corners {table.edges[edge].tolist()})"
         )
     return counts
-
-
-def _ranks(counts: np.ndarray):
-    """For groups of sizes ``counts``: group id and rank within group of every member."""
-    group = np.repeat(np.arange(len(counts)), counts)
-    starts = np.cumsum(counts) - counts
-    return group, np.arange(len(group)) - starts[group]
 
 
 def _prepare(mesh: Mesh, m, n):
@@ -142,6 +136,8 @@ def lattice_mesh(
     """
     kind = element(kind)
     p = kind.order
+    if p == 1 and _undivided(mesh, m, n):
+        return _as_lattice(mesh, max_elements, how, resolved)
     corners_xy, quads, remap, m, n, table, corner_steps = _prepare(mesh, m, n)
     n_quads, n_corners = len(quads), len(corners_xy)
     refuse_size(*_count(n_corners, m, n, corner_steps, kind), kind.name, max_elements, how)
@@ -152,7 +148,7 @@ def lattice_mesh(
     # nodes inside coarse edges, lower corner id to higher
     inner = steps - 1
     edge_start = n_corners + np.cumsum(inner) - inner
-    e, k = _ranks(inner)
+    e, k = ranks(inner)
     t = ((k + 1) / steps[e])[:, None]
     lo, hi = table.edges[e, 0], table.edges[e, 1]
     edge_xy = corners_xy[lo] * (1.0 - t) + corners_xy[hi] * t
@@ -162,13 +158,10 @@ def lattice_mesh(
     elem_start = np.cumsum(n_elem) - n_elem
     cells = np.empty((int(n_elem.sum()), kind.n_nodes), dtype=np.int64)
     lat = np.asarray(kind.lattice)
-    chains = [[] for _ in range(4)]  # per local edge: (quads, corner chain (Qg, L+1)) per group
     next_id = n_corners + int(inner.sum())
     interior_xy = []
 
-    groups, group_of = np.unique(np.stack([m, n], axis=1), axis=0, return_inverse=True)
-    for g, (mu, nv) in enumerate(groups):
-        qs = np.flatnonzero(group_of.ravel() == g)
+    for mu, nv, qs in pair_groups(m, n):
         pu, pv = p * mu, p * nv
         grid = np.full((len(qs), pv + 1, pu + 1), -1, dtype=np.int64)
         q4 = quads[qs]
@@ -203,14 +196,11 @@ def lattice_mesh(
         cells[(elem_start[qs][:, None] + np.arange(mu * nv)).ravel()] = grid[:, rows, cols].reshape(
             -1, kind.n_nodes
         )
-        chains[0].append((qs, grid[:, 0, 0 : pu + 1 : p]))
-        chains[1].append((qs, grid[:, 0 : pv + 1 : p, pu]))
-        chains[2].append((qs, grid[:, pv, pu::-p]))
-        chains[3].append((qs, grid[:, pv::-p, 0]))
 
     points = np.concatenate([corners_xy, edge_xy, *interior_xy]) if n_quads else corners_xy
-    boundary = _fine_boundary(mesh, remap, table, n_corners, m, n, chains)
-    interface = _fine_interfaces(mesh, remap, quads, n_corners, m, n, chains)
+    sides = _Sides(quads, table, edge_start, steps, m, n, p)
+    boundary = _fine_boundary(mesh, remap, table, n_corners, sides)
+    interface = _fine_interfaces(mesh, remap, quads, n_corners, sides)
     return Mesh(
         points,
         cells,
@@ -233,7 +223,61 @@ def lattice_mesh(
     )
 
 
-def _fine_interfaces(mesh, remap, quads, n_corners, m, n, chains):
+def _undivided(mesh: Mesh, m, n) -> bool:
+    """True if ``mesh`` is a quad4 mesh using every node and m = n = 1 everywhere: the lattice of
+    quad4 elements is then the mesh itself."""
+    return (
+        mesh.kind == "quad4" and bool((np.asarray(m) == 1).all() and (np.asarray(n) == 1).all())
+        and bool(np.bincount(mesh.cells.ravel(), minlength=mesh.n_points).all())
+    )
+
+
+def _as_lattice(mesh: Mesh, max_elements, how: str, resolved: bool) -> Mesh:
+    """``mesh`` (see :func:`_undivided`) as its own lattice mesh: the same arrays, with the record."""
+    ones = np.ones(mesh.n_cells, dtype=np.int64)
+    refuse_size(mesh.n_cells, mesh.n_points, "quad4", max_elements, how)
+    if resolved:
+        refuse_unresolved(mesh, ones, ones, "quad4")
+    record = Lattice(mesh.cells, ones, ones.copy(), mesh.boundary_edges, mesh.boundary_ring, mesh.boundary_segment)
+    return mesh.replace(lattice=record)
+
+
+@dataclass(frozen=True)
+class _Sides:
+    """What splitting a coarse quad's side into its fine corner edges needs: quads (C, 4), their
+    edge table, the first node inside every coarse edge (E,) and its lattice steps (E,), m, n (C,)
+    and the order p."""
+
+    quads: np.ndarray
+    table: object
+    edge_start: np.ndarray
+    steps: np.ndarray
+    m: np.ndarray
+    n: np.ndarray
+    p: int
+
+    def split(self, cell: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Fine corner edges (F, 2) along local edge ``local`` (E,) of coarse quads ``cell`` (E,), in
+        the quad's direction, side after side, and the number of pieces of each side (E,).
+
+        Corner j of c pieces (0 < j < c) is the node j p steps from the side's start: inside the
+        coarse edge e, at index j p - 1 from its lower corner where the quad runs e forwards, at
+        steps[e] - 1 - j p where it runs it backwards."""
+        pieces = np.where(local % 2 == 0, self.m[cell], self.n[cell])
+        side, j = ranks(pieces + 1)  # chain position j = 0..c of every side
+        edge = self.table.cell_edges[cell, local][side]
+        forward = self.table.forward[cell, local][side]
+        inner = self.edge_start[edge] + np.where(forward, j * self.p - 1, self.steps[edge] - 1 - j * self.p)
+        start, end = self.quads[cell, local][side], self.quads[cell, (local + 1) % 4][side]
+        chain = np.where(j == 0, start, np.where(j == pieces[side], end, inner))
+        last = np.cumsum(pieces + 1) - 1  # every chain's end: no edge leaves it
+        leaves = np.ones(len(chain), dtype=bool)
+        leaves[last] = False
+        first = np.flatnonzero(leaves)
+        return np.stack([chain[first], chain[first + 1]], axis=1), pieces
+
+
+def _fine_interfaces(mesh, remap, quads, n_corners, sides: _Sides):
     """Split every coarse interface edge into its fine corner edges (first region still on the
     left), keeping its regions and segment."""
     ends = remap[mesh.interface_edges]
@@ -244,31 +288,11 @@ def _fine_interfaces(mesh, remap, quads, n_corners, m, n, chains):
             f"interface_edges: expected corner edges of the coarse quads with the first region on "
             f"their left, got interface edge {bad} {mesh.interface_edges[bad].tolist()}"
         )
-    edges, pieces = _split_edges(slot // 4, slot % 4, m, n, chains)
+    edges, pieces = sides.split(slot // 4, slot % 4)
     return edges, np.repeat(mesh.interface_regions, pieces, axis=0), np.repeat(mesh.interface_segment, pieces)
 
 
-def _split_edges(cell, local, m, n, chains):
-    """Fine corner edges (F, 2) along local edge ``local`` (E,) of coarse quads ``cell`` (E,), in the
-    quad's direction, and the number of pieces of each (E,); edges must be distinct."""
-    pieces = np.where(local % 2 == 0, m[cell], n[cell])
-    out_start = np.cumsum(pieces) - pieces
-    edges = np.empty((int(pieces.sum()), 2), dtype=np.int64)
-    slot_of = np.full((len(m), 4), -1, dtype=np.int64)
-    slot_of[cell, local] = np.arange(len(cell))
-    for side in range(4):
-        for qs, chain in chains[side]:
-            slot = slot_of[qs, side]
-            hit = slot >= 0
-            if not hit.any():
-                continue
-            c = chain[hit]
-            rows = out_start[slot[hit]][:, None] + np.arange(c.shape[1] - 1)
-            edges[rows.ravel()] = np.stack([c[:, :-1], c[:, 1:]], axis=-1).reshape(-1, 2)
-    return edges, pieces
-
-
-def _fine_boundary(mesh, remap, table, n_corners, m, n, chains):
+def _fine_boundary(mesh, remap, table, n_corners, sides: _Sides):
     """Split every coarse boundary edge into its fine corner edges, keeping ring and segment."""
     b = remap[mesh.boundary_edges]
     keys_all = table.edges[:, 0] * n_corners + table.edges[:, 1]
@@ -280,7 +304,7 @@ def _fine_boundary(mesh, remap, table, n_corners, m, n, chains):
     owner_cell, owner_local = np.nonzero(table.counts[table.cell_edges] == 1)
     owner = np.full((len(table.edges), 2), -1, dtype=np.int64)
     owner[table.cell_edges[owner_cell, owner_local]] = np.stack([owner_cell, owner_local], axis=1)
-    edges, pieces = _split_edges(owner[pos, 0], owner[pos, 1], m, n, chains)
+    edges, pieces = sides.split(owner[pos, 0], owner[pos, 1])
     return edges, np.repeat(mesh.boundary_ring, pieces), np.repeat(mesh.boundary_segment, pieces)
 
 
