@@ -34,7 +34,7 @@ from .errors import OptionError, ResolutionError, SliverError
 from .geometry import Domain, as_domain
 from .limits import refuse_pieces
 from .mesh import Mesh
-from .order import pair_order
+from .arrays import sort_runs
 from .pairing import match_triangles
 from .sizing import size_at
 
@@ -154,10 +154,9 @@ def _check_pslg(verts: np.ndarray, segs: np.ndarray, part: int, boundary: int) -
     problem, point = "", None
     distinct, _, count = _unique_rows(verts)
     lo, hi = segs.min(axis=1), segs.max(axis=1)
-    order = pair_order(lo, hi, len(verts))
-    lo, hi = lo[order], hi[order]
-    bad = lo == hi  # zero-length, or the same as the segment before it
-    bad[1:] |= (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1])
+    _, keys, first = sort_runs(lo * np.int64(len(verts)) + hi)
+    lo = keys // len(verts)
+    bad = ~first | (lo == keys % len(verts))  # the same as the segment before it, or zero-length
     if (count > 1).any():
         problem, point = "a repeated vertex", distinct[np.argmax(count > 1)]
     elif bad.any():
@@ -365,10 +364,7 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
     sides = np.concatenate([quads[:, [[0, 1], [1, 2], [2, 3], [3, 0]]].reshape(-1, 2),
                             tris[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2)])
     lo, hi = np.minimum(sides[:, 0], sides[:, 1]), np.maximum(sides[:, 0], sides[:, 1])
-    order = pair_order(lo, hi, n)  # np.unique of the keys lo n + hi, by a radix sort
-    ordered = (lo * np.int64(n) + hi)[order]
-    new = np.ones(len(order), dtype=bool)
-    new[1:] = ordered[1:] != ordered[:-1]
+    order, ordered, new = sort_runs(lo * np.int64(n) + hi)  # np.unique of the side keys, by one sort
     starts = new.nonzero()[0]
     keys, first = ordered[starts], order[starts]  # each side's first use
     side_id = np.empty(len(order), dtype=np.int64)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .order import pair_order
+from .arrays import sort_runs
 from .smooth import scaled_jacobian
 
 __all__ = ["candidate_pairs", "match_triangles"]
@@ -36,10 +36,8 @@ def candidate_pairs(points: np.ndarray, tris: np.ndarray):
     ends = tris[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)  # side k of triangle i at row 3i+k
     opposite = tris[:, [2, 0, 1]].ravel()
     lo, hi = np.minimum(ends[:, 0], ends[:, 1]), np.maximum(ends[:, 0], ends[:, 1])
-    keys = lo * np.int64(len(points)) + hi
-    order = pair_order(lo, hi, len(points))
-    ordered = keys[order]
-    same = (ordered[1:] == ordered[:-1]).nonzero()[0]
+    order, _, first = sort_runs(lo * np.int64(len(points)) + hi)
+    same = (~first[1:]).nonzero()[0]  # sorted side j + 1 is the other side of sorted side j's edge
     first, second = order[same], order[same + 1]
     pairs = np.stack([first // 3, second // 3], axis=1)
     a, b = ends[first, 0], ends[first, 1]

@@ -40,7 +40,7 @@ import numpy as np
 
 from .errors import OptionError
 from .mesh import Mesh
-from .order import stable_order
+from .arrays import sort_runs
 
 __all__ = ["smooth", "scaled_jacobian"]
 
@@ -87,11 +87,8 @@ def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
     nodes (F,): on constrained edges of two lines, or on more or fewer than two constrained edges.
     """
     ends = edges.ravel()
-    order = stable_order(ends, n)
-    node, other = ends[order], edges[:, ::-1].ravel()[order]
-    on_line = line.repeat(2)[order]
-    new = np.ones(len(node), dtype=bool)
-    new[1:] = node[1:] != node[:-1]
+    order, node, new = sort_runs(ends)
+    other, on_line = edges[:, ::-1].ravel()[order], line.repeat(2)[order]
     first = new.nonzero()[0]
     count = np.append(first[1:], len(node)) - first
     two = first[count == 2]
@@ -110,7 +107,7 @@ class _Quads:
         self.n, self.m = n, len(corners)
         self.ct = np.ascontiguousarray(corners.T)
         self.ct8 = np.concatenate([self.ct, self.ct + n])
-        self.slots = stable_order(corners.ravel(), n)
+        self.slots = sort_runs(corners.ravel())[0]
         valence = np.bincount(corners.ravel(), minlength=n)
         self.start = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(valence, out=self.start[1:])
