@@ -28,19 +28,21 @@ sweep the nodes of quads breaking a guard are put back, and the quads around the
 until none breaks one: the mesh stays valid, its minimum never drops and no edge collapses.
 
 Positions are kept as one (2, n) array, x then y, so that a quad's eight corner coordinates are
-one gather (``_Quads.ct8``) and its best-fit square a few row operations on it (elementwise: a
-matrix product or einsum would round by memory alignment and BLAS threads). Every quad's
-score is kept (``_Guard.sj``) and computed again only where a corner moved; where most quads are
-active a sweep works on all of them, since gathering the subset would cost more than it saves.
+one gather (``_Quads.ct8``) and its best-fit square a few row operations on it. Every quad's
+score is kept (``_Guard.sj``) and computed again only where a corner moved (the max-min pass keeps
+the score it computed for the trial it takes); where most quads are active a sweep works on all
+of them, since gathering the subset would cost more than it saves. The arithmetic is elementwise,
+in the order of the formulas above: no matrix product or einsum, whose rounding follows memory
+alignment and threads, so every run gives the same mesh.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .arrays import sort_runs
 from .errors import OptionError
 from .mesh import Mesh
-from .arrays import sort_runs
 
 __all__ = ["smooth", "scaled_jacobian"]
 
@@ -79,7 +81,7 @@ def scaled_jacobian(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     return _quality_of(_corner_coordinates(points, corners))[0]
 
 
-def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
+def sliding_nodes(edges: np.ndarray, line: np.ndarray):
     """Roles of nodes on constrained edges ``edges`` (K, 2), each on input line ``line`` (K,)
     (-1: unknown, its ends are fixed).
 
@@ -101,7 +103,8 @@ def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
 class _Quads:
     """What the smoothing needs of the quads (M, 4) of n nodes, fixed for the mesh: the corners
     ``ct`` (4, M) corner-major and ``ct8`` (8, M) into positions (2, n) raveled (x then y); the slots
-    (4 q + corner) grouped by node ``slots`` (4M,) and each node's first one ``start`` (n + 1,)."""
+    (4 q + corner) grouped by node ``slots`` (4M,), each node's first one ``start`` (n + 1,) and its
+    valence (at least 1), twice (2n,)."""
 
     def __init__(self, corners: np.ndarray, n: int):
         self.n, self.m = n, len(corners)
@@ -319,7 +322,7 @@ def smooth(
                     + mesh.boundary_segment, -1)
     border = np.where(mesh.interface_segment >= 0, max(int(line.max()) + 1, 0) + mesh.interface_segment, -1)
     slide, prv, nxt, fixed = sliding_nodes(
-        n, np.concatenate([mesh.boundary_edges, mesh.interface_edges]), np.concatenate([line, border])
+        np.concatenate([mesh.boundary_edges, mesh.interface_edges]), np.concatenate([line, border])
     )
     movable = np.ones(n, dtype=bool)
     movable[fixed] = False

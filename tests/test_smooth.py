@@ -166,7 +166,7 @@ def _smoothing_state(mesh):
     from autoquad import smooth as S
 
     quads = S._Quads(mesh.corners, mesh.n_points)
-    slide, prv, nxt, fixed = S.sliding_nodes(mesh.n_points, mesh.boundary_edges, mesh.boundary_segment)
+    slide, prv, nxt, fixed = S.sliding_nodes(mesh.boundary_edges, mesh.boundary_segment)
     movable = np.ones(mesh.n_points, dtype=bool)
     movable[fixed] = False
     xy = (mesh.points.T - mesh.points.min(axis=0)[:, None]) / np.ptp(mesh.points, axis=0).max()
