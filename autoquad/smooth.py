@@ -223,22 +223,24 @@ def _lift_worst(xy, quads: _Quads, movable, line_ends, guard, rounds: int, below
         if not len(cand):
             break
         slot, first, count = quads.slots_of(cand)
-        worst = np.minimum.reduceat(guard.sj[slot // 4], first)
+        quad = slot // 4
+        worst = np.minimum.reduceat(guard.sj[quad], first)
         low = worst < below
         if not np.logical_or.reduce(low):
             break
         if not np.logical_and.reduce(low):  # the low candidates and their slots
-            cand, worst, slot, count = cand[low], worst[low], slot[low.repeat(count)], count[low]
+            keep = low.repeat(count)
+            cand, worst, slot, quad, count = cand[low], worst[low], slot[keep], quad[keep], count[low]
             first = count.cumsum() - count
         rank = np.empty(len(cand), dtype=np.int64)
         rank[worst.argsort(kind="stable")] = np.arange(len(cand))  # ties by node: cand is sorted
         best = np.full(quads.m, len(cand), dtype=np.int64)  # best-ranked candidate of every quad
-        np.minimum.at(best, slot // 4, rank.repeat(count))
-        chosen = np.minimum.reduceat(best[slot // 4], first) == rank  # independent: no shared quad
-        slot, count, chosen = slot[chosen.repeat(count)], count[chosen], cand[chosen]
+        np.minimum.at(best, quad, rank.repeat(count))
+        chosen = np.minimum.reduceat(best[quad], first) == rank  # independent: no shared quad
+        keep = chosen.repeat(count)
+        slot, quad, count, chosen = slot[keep], quad[keep], count[chosen], cand[chosen]
         first = count.cumsum() - count
         row = np.arange(len(chosen)).repeat(count)  # (R,) chosen node of each incident slot
-        quad = slot // 4
         # trial positions (C, K) of the chosen nodes, scaled to the mean edge of their quads
         z = flat[chosen] + 1j * flat[chosen + quads.n]
         p = flat[quads.ct8[:, quad]]  # (8, R)
@@ -280,6 +282,7 @@ def _sweep(xy, quads: _Quads, movable, sliding, guard, sweeps: int, settled: flo
     quads scoring under 1 - ``settled``; ``sliding`` (nodes, previous, next neighbour on their
     line), each (S,). The moved quads' scores are kept in ``guard.sj``."""
     slide, prv, nxt = sliding
+    ends = np.concatenate([prv, nxt])
     for _ in range(sweeps):
         restless = np.bincount(quads.ct[:, guard.sj < 1.0 - settled].ravel(), minlength=quads.n) > 0
         restless &= movable
@@ -288,7 +291,8 @@ def _sweep(xy, quads: _Quads, movable, sliding, guard, sweeps: int, settled: flo
         active = quads.subset(np.logical_or.reduce(restless[quads.ct]).nonzero()[0])
         proposed = np.where(restless, quads.ideal_square(xy, active), xy)
         if len(slide):  # projected on the line through the neighbours, kept between them
-            a, d = xy[:, prv], xy[:, nxt] - xy[:, prv]
+            g = xy[:, ends]  # (2, 2S): the neighbours before, then after
+            a, d = g[:, :len(slide)], g[:, len(slide):] - g[:, :len(slide)]
             t = np.add.reduce((proposed[:, slide] - a) * d) / np.add.reduce(d * d)
             t = np.minimum(np.maximum(t, SWEEP_CLIP), 1 - SWEEP_CLIP)
             proposed[:, slide] = np.where(restless[slide], a + t * d, xy[:, slide])
