@@ -78,11 +78,12 @@ def _unique_rows(xy: np.ndarray):
     """np.unique(xy, axis=0, return_inverse=True, return_counts=True) for (n, 2) rows, by one lexsort."""
     order = np.lexsort((xy[:, 1], xy[:, 0]))
     ordered = xy[order]
-    new = np.r_[True, (ordered[1:] != ordered[:-1]).any(axis=1)]
+    new = np.ones(len(xy), dtype=bool)
+    new[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
     inverse = np.empty(len(xy), dtype=np.int64)
     inverse[order] = np.cumsum(new) - 1
     starts = np.flatnonzero(new)
-    return ordered[new], inverse, np.diff(np.r_[starts, len(xy)])
+    return ordered[new], inverse, np.append(starts[1:], len(xy)) - starts
 
 
 def _split_at_touches(rings: list[np.ndarray]) -> tuple[list[np.ndarray], list[np.ndarray]]:
@@ -207,7 +208,7 @@ def lattice_seeds(domain: Domain, part: int, spacing: float, clearance: float = 
     """
     poly = domain.polygon.geoms[part]
     rings = [np.asarray(r.coords) for r in [poly.exterior, *poly.interiors]]
-    vec = np.concatenate([np.diff(r, axis=0) for r in rings])
+    vec = np.concatenate([r[1:] - r[:-1] for r in rings])
     start = np.concatenate([r[:-1] for r in rings])
     length = _norm(vec)
     turn = 0.25 * np.angle(np.sum(length * np.exp(4j * np.arctan2(vec[:, 1], vec[:, 0]))))
@@ -369,7 +370,7 @@ def _subdivide(domain: Domain, points, quads, tris, seg_edges, seg_ring, seg_edg
     keys, first = ordered[starts], order[starts]  # each side's first use
     side_id = np.empty(len(order), dtype=np.int64)
     side_id[order] = new.cumsum() - 1
-    uses = np.diff(np.append(starts, len(order)))
+    uses = np.append(starts[1:], len(order)) - starts
     mid = n + side_id
     q_mid, t_mid = mid[: 4 * len(quads)].reshape(-1, 4), mid[4 * len(quads):].reshape(-1, 3)
     q_centre = n + len(keys) + np.arange(len(quads))
