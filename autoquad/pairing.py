@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .arrays import sort_runs
 from .smooth import scaled_jacobian
 
 __all__ = ["candidate_pairs", "match_triangles"]
@@ -32,12 +33,11 @@ def candidate_pairs(points: np.ndarray, tris: np.ndarray):
     Jacobian (P,).
     """
     t = len(tris)
-    ends = tris[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2)  # side k of triangle i at row 3i+k
+    ends = tris[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)  # side k of triangle i at row 3i+k
     opposite = tris[:, [2, 0, 1]].ravel()
-    n = np.int64(len(points))
-    keys = np.minimum(ends[:, 0], ends[:, 1]) * n + np.maximum(ends[:, 0], ends[:, 1])
-    order = np.argsort(keys, kind="stable")
-    same = np.flatnonzero(keys[order][1:] == keys[order][:-1])
+    lo, hi = np.minimum(ends[:, 0], ends[:, 1]), np.maximum(ends[:, 0], ends[:, 1])
+    order, _, first = sort_runs(lo * np.int64(len(points)) + hi)
+    same = (~first[1:]).nonzero()[0]  # sorted side j + 1 is the other side of sorted side j's edge
     first, second = order[same], order[same + 1]
     pairs = np.stack([first // 3, second // 3], axis=1)
     a, b = ends[first, 0], ends[first, 1]
@@ -63,7 +63,7 @@ def match_triangles(points: np.ndarray, tris: np.ndarray, min_quality: float = 0
     t = len(tris)
     # rank candidates by weight (ties by position) so that "best" is a unique integer per triangle
     rank = np.empty(len(weight), dtype=np.int64)
-    rank[np.lexsort((np.arange(len(weight)), -weight))] = np.arange(len(weight))
+    rank[(-weight).argsort(kind="stable")] = np.arange(len(weight))
     alive = np.ones(len(weight), dtype=bool)
     matched = np.zeros(t, dtype=bool)
     chosen = np.zeros(len(weight), dtype=bool)
