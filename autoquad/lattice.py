@@ -27,9 +27,11 @@ listed layer by layer (v, then u), as in the paper's matrix ``rr``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
+from .arrays import pair_groups, ranks, unique_ints
 from .elements import element
 from .errors import OptionError
 from .limits import refuse_size, refuse_unresolved
@@ -66,7 +68,7 @@ def _compact_corners(mesh: Mesh):
     corners = mesh.corners
     if mesh.kind == "quad4" and np.bincount(corners.ravel(), minlength=mesh.n_points).all():
         return mesh.points, corners.astype(np.int64, copy=False), np.arange(mesh.n_points), True
-    used, quads = np.unique(corners, return_inverse=True)
+    used, quads = unique_ints(corners, inverse=True)
     remap = np.full(mesh.n_points, -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
     return mesh.points[used], quads.reshape(-1, 4).astype(np.int64), remap, False
@@ -80,6 +82,49 @@ def _node_table(kind) -> np.ndarray:
     table[lat[:, 0], lat[:, 1]] = True
     table[0, :] = table[:, 0] = True
     return table
+
+
+@dataclass(frozen=True, eq=False)
+class _Template:
+    """The index arrays shared by every coarse quad divided mu x nv into elements of one kind
+    (p: order; lattice I along u, 0..p mu, J along v, 0..p nv):
+
+    sides     per local edge k, the offsets (L - 1,) of its inner lattice positions from the
+              edge's first node when the quad runs the edge forwards, and backwards
+    ju, iu    (U,) lattice positions inside the quad that hold nodes, layer by layer (J, then I)
+    weights   (U, 4) their bilinear weights of the quad's corners
+    rows, cols  (mu nv, k) lattice position (J, I) of every element's nodes, elements layer by layer
+    elements  (mu nv,) the elements' ranks in the quad
+    """
+
+    sides: tuple
+    ju: np.ndarray
+    iu: np.ndarray
+    weights: np.ndarray
+    rows: np.ndarray
+    cols: np.ndarray
+    elements: np.ndarray
+
+
+@lru_cache(maxsize=1024)
+def _template(mu: int, nv: int, name: str) -> _Template:
+    """The :class:`_Template` of (mu, nv) and kind ``name`` (made once per shape)."""
+    kind = element(name)
+    p = kind.order
+    pu, pv = p * mu, p * nv
+    sides = tuple((np.arange(length - 1), length - 2 - np.arange(length - 1)) for length in (pu, pv, pu, pv))
+    jj, ii = np.mgrid[1:pv, 1:pu]
+    used = _node_table(kind)[ii % p, jj % p]
+    ju, iu = jj[used], ii[used]
+    u, v = iu / pu, ju / pv
+    weights = np.stack([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v], axis=1)
+    b, a = np.mgrid[0:nv, 0:mu]
+    lat = np.asarray(kind.lattice)
+    rows, cols = b[..., None] * p + lat[:, 1], a[..., None] * p + lat[:, 0]
+    template = _Template(sides, ju, iu, weights, rows, cols, np.arange(mu * nv))
+    for array in (*(a for side in sides for a in side), ju, iu, weights, rows, cols, template.elements):
+        array.flags.writeable = False
+    return template
 
 
 def _edge_counts(table, quads, cu, cv):
@@ -97,13 +142,6 @@ def _edge_counts(table, quads, cu, cv):
             f"on the edge between coarse quads {owners.tolist()} (corners {table.edges[edge].tolist()})"
         )
     return counts
-
-
-def _ranks(counts: np.ndarray):
-    """For groups of sizes ``counts``: group id and rank within group of every member."""
-    group = np.repeat(np.arange(len(counts)), counts)
-    starts = np.cumsum(counts) - counts
-    return group, np.arange(len(group)) - starts[group]
 
 
 def _prepare(mesh: Mesh, m, n):
@@ -142,6 +180,8 @@ def lattice_mesh(
     """
     kind = element(kind)
     p = kind.order
+    if p == 1 and _undivided(mesh, m, n):
+        return _as_lattice(mesh, max_elements, how, resolved)
     corners_xy, quads, remap, m, n, table, corner_steps = _prepare(mesh, m, n)
     n_quads, n_corners = len(quads), len(corners_xy)
     refuse_size(*_count(n_corners, m, n, corner_steps, kind), kind.name, max_elements, how)
@@ -152,65 +192,39 @@ def lattice_mesh(
     # nodes inside coarse edges, lower corner id to higher
     inner = steps - 1
     edge_start = n_corners + np.cumsum(inner) - inner
-    e, k = _ranks(inner)
+    e, k = ranks(inner)
     t = ((k + 1) / steps[e])[:, None]
     lo, hi = table.edges[e, 0], table.edges[e, 1]
     edge_xy = corners_xy[lo] * (1.0 - t) + corners_xy[hi] * t
 
-    node_table = _node_table(kind)
     n_elem = m * n
     elem_start = np.cumsum(n_elem) - n_elem
     cells = np.empty((int(n_elem.sum()), kind.n_nodes), dtype=np.int64)
-    lat = np.asarray(kind.lattice)
-    chains = [[] for _ in range(4)]  # per local edge: (quads, corner chain (Qg, L+1)) per group
     next_id = n_corners + int(inner.sum())
     interior_xy = []
 
-    groups, group_of = np.unique(np.stack([m, n], axis=1), axis=0, return_inverse=True)
-    for g, (mu, nv) in enumerate(groups):
-        qs = np.flatnonzero(group_of.ravel() == g)
+    for mu, nv, qs in pair_groups(m, n):
         pu, pv = p * mu, p * nv
+        shape = _template(mu, nv, kind.name)
         grid = np.full((len(qs), pv + 1, pu + 1), -1, dtype=np.int64)
         q4 = quads[qs]
         grid[:, 0, 0], grid[:, 0, pu], grid[:, pv, pu], grid[:, pv, 0] = q4.T
-        for local, length in enumerate((pu, pv, pu, pv)):
-            edge = table.cell_edges[qs, local]
-            idx = np.arange(length - 1)
-            fwd = table.forward[qs, local][:, None]
-            seq = edge_start[edge][:, None] + np.where(fwd, idx, length - 2 - idx)
-            if local == 0:
-                grid[:, 0, 1:pu] = seq
-            elif local == 1:
-                grid[:, 1:pv, pu] = seq
-            elif local == 2:
-                grid[:, pv, 1:pu] = seq[:, ::-1]
-            else:
-                grid[:, 1:pv, 0] = seq[:, ::-1]
-
-        jj, ii = np.mgrid[1:pv, 1:pu]
-        used = node_table[ii % p, jj % p]
-        ju, iu = jj[used], ii[used]
-        n_used = len(ju)
-        grid[:, ju, iu] = next_id + np.arange(len(qs) * n_used).reshape(len(qs), n_used)
+        start, forward = edge_start[table.cell_edges[qs]], table.forward[qs]  # (Q, 4)
+        seq = [start[:, k, None] + np.where(forward[:, k, None], up, down) for k, (up, down) in enumerate(shape.sides)]
+        grid[:, 0, 1:pu], grid[:, 1:pv, pu] = seq[0], seq[1]
+        grid[:, pv, 1:pu], grid[:, 1:pv, 0] = seq[2][:, ::-1], seq[3][:, ::-1]
+        n_used = len(shape.ju)
+        grid[:, shape.ju, shape.iu] = next_id + np.arange(len(qs) * n_used).reshape(len(qs), n_used)
         next_id += len(qs) * n_used
-        u, v = iu / pu, ju / pv
-        weights = np.stack([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v], axis=1)
-        interior_xy.append(np.einsum("sk,qkd->qsd", weights, corners_xy[q4]).reshape(-1, 2))
-
-        b, a = np.mgrid[0:nv, 0:mu]
-        rows = b[..., None] * p + lat[:, 1]
-        cols = a[..., None] * p + lat[:, 0]
-        cells[(elem_start[qs][:, None] + np.arange(mu * nv)).ravel()] = grid[:, rows, cols].reshape(
+        interior_xy.append(np.einsum("sk,qkd->qsd", shape.weights, corners_xy[q4]).reshape(-1, 2))
+        cells[(elem_start[qs][:, None] + shape.elements).ravel()] = grid[:, shape.rows, shape.cols].reshape(
             -1, kind.n_nodes
         )
-        chains[0].append((qs, grid[:, 0, 0 : pu + 1 : p]))
-        chains[1].append((qs, grid[:, 0 : pv + 1 : p, pu]))
-        chains[2].append((qs, grid[:, pv, pu::-p]))
-        chains[3].append((qs, grid[:, pv::-p, 0]))
 
     points = np.concatenate([corners_xy, edge_xy, *interior_xy]) if n_quads else corners_xy
-    boundary = _fine_boundary(mesh, remap, table, n_corners, m, n, chains)
-    interface = _fine_interfaces(mesh, remap, quads, n_corners, m, n, chains)
+    sides = _Sides(quads, table, edge_start, steps, m, n, p)
+    boundary = _fine_boundary(mesh, remap, table, n_corners, sides)
+    interface = _fine_interfaces(mesh, remap, quads, n_corners, sides)
     return Mesh(
         points,
         cells,
@@ -233,7 +247,61 @@ def lattice_mesh(
     )
 
 
-def _fine_interfaces(mesh, remap, quads, n_corners, m, n, chains):
+def _undivided(mesh: Mesh, m, n) -> bool:
+    """True if ``mesh`` is a quad4 mesh using every node and m = n = 1 everywhere: the lattice of
+    quad4 elements is then the mesh itself."""
+    return (
+        mesh.kind == "quad4" and bool((np.asarray(m) == 1).all() and (np.asarray(n) == 1).all())
+        and bool(np.bincount(mesh.cells.ravel(), minlength=mesh.n_points).all())
+    )
+
+
+def _as_lattice(mesh: Mesh, max_elements, how: str, resolved: bool) -> Mesh:
+    """``mesh`` (see :func:`_undivided`) as its own lattice mesh: the same arrays, with the record."""
+    ones = np.ones(mesh.n_cells, dtype=np.int64)
+    refuse_size(mesh.n_cells, mesh.n_points, "quad4", max_elements, how)
+    if resolved:
+        refuse_unresolved(mesh, ones, ones, "quad4")
+    record = Lattice(mesh.cells, ones, ones.copy(), mesh.boundary_edges, mesh.boundary_ring, mesh.boundary_segment)
+    return mesh.replace(lattice=record)
+
+
+@dataclass(frozen=True)
+class _Sides:
+    """What splitting a coarse quad's side into its fine corner edges needs: quads (C, 4), their
+    edge table, the first node inside every coarse edge (E,) and its lattice steps (E,), m, n (C,)
+    and the order p."""
+
+    quads: np.ndarray
+    table: object
+    edge_start: np.ndarray
+    steps: np.ndarray
+    m: np.ndarray
+    n: np.ndarray
+    p: int
+
+    def split(self, cell: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Fine corner edges (F, 2) along local edge ``local`` (E,) of coarse quads ``cell`` (E,), in
+        the quad's direction, side after side, and the number of pieces of each side (E,).
+
+        Corner j of c pieces (0 < j < c) is the node j p steps from the side's start: inside the
+        coarse edge e, at index j p - 1 from its lower corner where the quad runs e forwards, at
+        steps[e] - 1 - j p where it runs it backwards."""
+        pieces = np.where(local % 2 == 0, self.m[cell], self.n[cell])
+        side, j = ranks(pieces + 1)  # chain position j = 0..c of every side
+        edge = self.table.cell_edges[cell, local][side]
+        forward = self.table.forward[cell, local][side]
+        inner = self.edge_start[edge] + np.where(forward, j * self.p - 1, self.steps[edge] - 1 - j * self.p)
+        start, end = self.quads[cell, local][side], self.quads[cell, (local + 1) % 4][side]
+        chain = np.where(j == 0, start, np.where(j == pieces[side], end, inner))
+        last = np.cumsum(pieces + 1) - 1  # every chain's end: no edge leaves it
+        leaves = np.ones(len(chain), dtype=bool)
+        leaves[last] = False
+        first = np.flatnonzero(leaves)
+        return np.stack([chain[first], chain[first + 1]], axis=1), pieces
+
+
+def _fine_interfaces(mesh, remap, quads, n_corners, sides: _Sides):
     """Split every coarse interface edge into its fine corner edges (first region still on the
     left), keeping its regions and segment."""
     ends = remap[mesh.interface_edges]
@@ -244,31 +312,11 @@ def _fine_interfaces(mesh, remap, quads, n_corners, m, n, chains):
             f"interface_edges: expected corner edges of the coarse quads with the first region on "
             f"their left, got interface edge {bad} {mesh.interface_edges[bad].tolist()}"
         )
-    edges, pieces = _split_edges(slot // 4, slot % 4, m, n, chains)
+    edges, pieces = sides.split(slot // 4, slot % 4)
     return edges, np.repeat(mesh.interface_regions, pieces, axis=0), np.repeat(mesh.interface_segment, pieces)
 
 
-def _split_edges(cell, local, m, n, chains):
-    """Fine corner edges (F, 2) along local edge ``local`` (E,) of coarse quads ``cell`` (E,), in the
-    quad's direction, and the number of pieces of each (E,); edges must be distinct."""
-    pieces = np.where(local % 2 == 0, m[cell], n[cell])
-    out_start = np.cumsum(pieces) - pieces
-    edges = np.empty((int(pieces.sum()), 2), dtype=np.int64)
-    slot_of = np.full((len(m), 4), -1, dtype=np.int64)
-    slot_of[cell, local] = np.arange(len(cell))
-    for side in range(4):
-        for qs, chain in chains[side]:
-            slot = slot_of[qs, side]
-            hit = slot >= 0
-            if not hit.any():
-                continue
-            c = chain[hit]
-            rows = out_start[slot[hit]][:, None] + np.arange(c.shape[1] - 1)
-            edges[rows.ravel()] = np.stack([c[:, :-1], c[:, 1:]], axis=-1).reshape(-1, 2)
-    return edges, pieces
-
-
-def _fine_boundary(mesh, remap, table, n_corners, m, n, chains):
+def _fine_boundary(mesh, remap, table, n_corners, sides: _Sides):
     """Split every coarse boundary edge into its fine corner edges, keeping ring and segment."""
     b = remap[mesh.boundary_edges]
     keys_all = table.edges[:, 0] * n_corners + table.edges[:, 1]
@@ -280,7 +328,7 @@ def _fine_boundary(mesh, remap, table, n_corners, m, n, chains):
     owner_cell, owner_local = np.nonzero(table.counts[table.cell_edges] == 1)
     owner = np.full((len(table.edges), 2), -1, dtype=np.int64)
     owner[table.cell_edges[owner_cell, owner_local]] = np.stack([owner_cell, owner_local], axis=1)
-    edges, pieces = _split_edges(owner[pos, 0], owner[pos, 1], m, n, chains)
+    edges, pieces = sides.split(owner[pos, 0], owner[pos, 1])
     return edges, np.repeat(mesh.boundary_ring, pieces), np.repeat(mesh.boundary_segment, pieces)
 
 

@@ -53,6 +53,7 @@ does for boundary nodes; nodes where three or more regions meet stay fixed.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from dataclasses import KW_ONLY, dataclass, field
 from functools import cached_property
@@ -60,6 +61,7 @@ from typing import Any
 
 import numpy as np
 
+from .arrays import unique_ints
 from .boundary import Boundary, boundary, boundary_names, interface_names
 from .crs import normalise
 from .elements import element, kind_of_width
@@ -68,6 +70,8 @@ from .errors import OptionError
 __all__ = ["Mesh", "EdgeTable", "edge_table", "directed_slots"]
 
 LOCAL_EDGES = np.array([[0, 1], [1, 2], [2, 3], [3, 0]])
+LIGHT_FIELDS = frozenset({"points", "lattice", "domain", "snapped", "crs"})
+"""Fields :meth:`Mesh.replace` changes without validating the mesh again (points: same shape)."""
 REPR_TAGS = 6
 """Boundary tags named in ``repr(mesh)``; more are counted."""
 
@@ -103,26 +107,22 @@ class EdgeTable:
 
 
 def edge_table(corners: np.ndarray, n_points: int | None = None) -> EdgeTable:
-    """Edge table of quads given by their corner ids ``corners`` (M, 4)."""
-    start = np.asarray(corners, dtype=np.int64).T  # (4, M): corner k of every cell, contiguous
+    """Edge table of quads given by their corner ids ``corners`` (M, 4).
+
+    Edges are numbered in the order of their keys lo * n + hi (:func:`autoquad.arrays.unique_ints`).
+    """
+    start = np.ascontiguousarray(np.asarray(corners, dtype=np.int64).T)  # (4, M): corner k of every cell
     m = start.shape[1]
     end = start[[1, 2, 3, 0]]
+    forward = start < end
     lo, hi = np.minimum(start, end), np.maximum(start, end)
     base = np.int64(n_points if n_points is not None else (int(start.max()) + 1 if m else 1))
-    keys = (lo * base + hi).ravel()  # slot k * M + cell
-    order = np.argsort(keys, kind="stable")  # timsort: fast on the runs structured meshes have
-    ordered = keys[order]
-    new_edge = np.empty(len(keys), dtype=bool)
-    new_edge[:1] = True
-    np.not_equal(ordered[1:], ordered[:-1], out=new_edge[1:])
-    inverse = np.empty(len(keys), dtype=np.int64)
-    inverse[order] = np.cumsum(new_edge) - 1
-    first = order[new_edge]  # one slot of every edge
+    keys, inverse = unique_ints(lo * base + hi, inverse=True)  # slot k * M + cell
     return EdgeTable(
-        edges=np.stack([lo.ravel()[first], hi.ravel()[first]], axis=1),
+        edges=np.stack([keys // base, keys % base], axis=1),
         cell_edges=np.ascontiguousarray(inverse.reshape(4, m).T),
-        forward=np.ascontiguousarray((start < end).T),
-        counts=np.bincount(inverse, minlength=len(first)),
+        forward=np.ascontiguousarray(forward.T),
+        counts=np.bincount(inverse, minlength=len(keys)),
     )
 
 
@@ -393,7 +393,21 @@ class Mesh:
             changes.setdefault("interface_segment", None)
         if "lattice" not in changes and ({"points", "cells"} & set(changes)):
             changes["lattice"] = None
+        if set(changes) <= LIGHT_FIELDS and np.shape(changes.get("points", self.points)) == self.points.shape:
+            return self._light_replace(changes)
         return dataclasses.replace(self, **changes)
+
+    def _light_replace(self, changes: dict) -> "Mesh":
+        """:meth:`replace` of fields that no other field is checked against (LIGHT_FIELDS; points
+        of the same shape): the rest is not validated again and the edge table is kept."""
+        new = copy.copy(self)
+        for name, value in changes.items():
+            if name == "points":
+                value = _as_array(value, np.float64, 2, "points", 2)
+            elif name == "crs":
+                value = normalise(value, "Mesh.crs")
+            object.__setattr__(new, name, value)
+        return new
 
     def __repr__(self) -> str:
         names = self.boundary_names

@@ -8,7 +8,7 @@ square (same centre, rotation and size fitted); a node goes to the mean of its q
         centre c = mean z_k             a = sum conj(r_k) (z_k - c) / 8
         proposal z_k' = c + a r_k       (rotation + scale of the best square)
 
-then a max-min pass: a few rounds in which independent nodes of the worst quads each try 9
+Then a max-min pass: a few rounds in which independent nodes of the worst quads each try 9
 positions and keep the one that maximises the smallest scaled Jacobian around them. (A
 length-weighted Laplacian sweep first, tried, changed the medians by under 1e-4 and cost a
 tenth of the smoothing.)
@@ -26,27 +26,43 @@ Jacobian alone is blind to edge length (a triangle with a corner cut off scores 
 small the cut), so without the second guard a node could slide onto a neighbour. After every
 sweep the nodes of quads breaking a guard are put back, and the quads around them scored again,
 until none breaks one: the mesh stays valid, its minimum never drops and no edge collapses.
+
+Positions are kept as one (2, n) array, x then y, so that a quad's eight corner coordinates are
+one gather (``_Quads.ct8``) and its best-fit square a few row operations on it. Every quad's
+score is kept (``_Guard.sj``) and computed again only where a corner moved (the max-min pass keeps
+the score it computed for the trial it takes); where most quads are active a sweep works on all
+of them, since gathering the subset would cost more than it saves. The arithmetic is elementwise,
+in the order of the formulas above: no matrix product or einsum, whose rounding follows memory
+alignment and threads, so every run gives the same mesh.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .arrays import sort_runs
 from .errors import OptionError
 from .mesh import Mesh
 
 __all__ = ["smooth", "scaled_jacobian"]
 
 SQUARE = np.array([-1 - 1j, 1 - 1j, 1 + 1j, -1 + 1j])
-NEXT, PREV = [1, 2, 3, 0], [3, 0, 1, 2]
+NEXT, PREV, OPPOSITE = [1, 2, 3, 0], [3, 0, 1, 2], [2, 3, 0, 1]
+R_RE, R_IM = SQUARE.real[:, None], SQUARE.imag[:, None]  # (4, 1)
 SJ_FLOOR, RATIO_FLOOR = 0.2, 0.1
 TINY = 1e-300
 LIFT_RADII = (0.5, 0.15)  # trial steps of the max-min pass, in mean edge lengths
 SWEEP_CLIP, LIFT_CLIP = 0.25, 0.05  # sliding nodes keep this share of the way from either neighbour
+ABO = np.array([PREV, NEXT, OPPOSITE])  # (3, 4): corners before, after and opposite corner k
+ABO = np.concatenate([ABO, ABO + 4]).T  # (4, 6): their rows in (x_0..x_3, y_0..y_3)
+ALL = slice(None)  # every quad, where a subset would cost more to gather than it saves
+STEPS = [np.r_[0j, r * np.exp(0.25j * np.pi * np.arange(8))] for r in LIFT_RADII]  # (9,) trial steps by round
 
 
-def _quality_of(px: np.ndarray, py: np.ndarray):
-    """Scaled Jacobian (M,) and shortest / longest edge (M,) of quads with corners px, py (4, M)."""
+def _quality_of(p: np.ndarray):
+    """Scaled Jacobian (M,) and shortest / longest edge (M,) of quads with corner coordinates
+    p (8, M): x of corners 0..3, then y."""
+    px, py = p[:4], p[4:]
     ex, ey = px[NEXT] - px, py[NEXT] - py  # edge k leaves corner k
     l2 = ex * ex + ey * ey
     cross = ex[PREV] * ey - ey[PREV] * ex
@@ -54,17 +70,18 @@ def _quality_of(px: np.ndarray, py: np.ndarray):
     return sj, np.sqrt(l2.min(axis=0) / np.maximum(l2.max(axis=0), TINY))
 
 
-def _quality(x: np.ndarray, y: np.ndarray, corners_t: np.ndarray):
-    """:func:`_quality_of` the quads ``corners_t`` (4, M), corner-major, over positions x, y (n,)."""
-    return _quality_of(x[corners_t], y[corners_t])
+def _corner_coordinates(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """(8, M) x of corners 0..3, then y, of quads ``corners`` (M, 4) over ``points`` (N, 2)."""
+    corners = np.asarray(corners)
+    return np.concatenate([points[corners, 0].T, points[corners, 1].T])
 
 
 def scaled_jacobian(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """(M,) Verdict scaled Jacobian: min over corners of L_{k-1} x L_k / (|L_{k-1}| |L_k|)."""
-    return _quality(points[:, 0], points[:, 1], np.asarray(corners).T)[0]
+    return _quality_of(_corner_coordinates(points, corners))[0]
 
 
-def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
+def sliding_nodes(edges: np.ndarray, line: np.ndarray):
     """Roles of nodes on constrained edges ``edges`` (K, 2), each on input line ``line`` (K,)
     (-1: unknown, its ends are fixed).
 
@@ -72,11 +89,10 @@ def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
     nodes (F,): on constrained edges of two lines, or on more or fewer than two constrained edges.
     """
     ends = edges.ravel()
-    order = np.argsort(ends, kind="stable")
-    node, other = ends[order], edges[:, ::-1].ravel()[order]
-    on_line = np.repeat(line, 2)[order]
-    first = np.flatnonzero(np.r_[True, node[1:] != node[:-1]])
-    count = np.diff(np.r_[first, len(node)])
+    order, node, new = sort_runs(ends)
+    other, on_line = edges[:, ::-1].ravel()[order], line.repeat(2)[order]
+    first = new.nonzero()[0]
+    count = np.append(first[1:], len(node)) - first
     two = first[count == 2]
     slides = (on_line[two] == on_line[two + 1]) & (on_line[two] >= 0)
     fixed = np.ones(len(first), dtype=bool)
@@ -84,89 +100,92 @@ def sliding_nodes(n: int, edges: np.ndarray, line: np.ndarray):
     return node[two[slides]], other[two[slides]], other[two[slides] + 1], node[first[fixed]]
 
 
-def _incidence(corners: np.ndarray, n: int):
-    """Slots (4M,) of ``corners`` (M, 4) grouped by node and each node's first slot (n + 1,)."""
-    slots = np.argsort(corners.ravel(), kind="stable")
-    start = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(corners.ravel(), minlength=n), out=start[1:])
-    return slots, start
+class _Quads:
+    """What the smoothing needs of the quads (M, 4) of n nodes, fixed for the mesh: the corners
+    ``ct`` (4, M) corner-major and ``ct8`` (8, M) into positions (2, n) raveled (x then y); the slots
+    (4 q + corner) grouped by node ``slots`` (4M,), each node's first one ``start`` (n + 1,) and its
+    valence (at least 1), twice (2n,)."""
 
+    def __init__(self, corners: np.ndarray, n: int):
+        self.n, self.m = n, len(corners)
+        self.ct = np.ascontiguousarray(corners.T)
+        self.ct8 = np.concatenate([self.ct, self.ct + n])
+        self.slots = sort_runs(corners.ravel())[0]
+        valence = np.bincount(corners.ravel(), minlength=n)
+        self.start = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(valence, out=self.start[1:])
+        self.valence = np.tile(np.maximum(valence, 1).astype(np.float64), 2)  # (2n,)
 
-def _quads_of(nodes: np.ndarray, slots: np.ndarray, start: np.ndarray, m: int) -> np.ndarray:
-    """Sorted quads (of ``m``) having a corner in ``nodes``."""
-    hit = np.zeros(m, dtype=bool)
-    hit[_slots_of(nodes, slots, start)[0] // 4] = True
-    return np.flatnonzero(hit)
+    def slots_of(self, nodes: np.ndarray):
+        """The slots of every node in ``nodes``, grouped by node: slots (T,), each group's first
+        position (G,) and size (G,)."""
+        start = self.start[nodes]
+        count = self.start[nodes + 1] - start
+        first = count.cumsum() - count
+        return self.slots[(start - first).repeat(count) + np.arange(first[-1] + count[-1])], first, count
 
+    def subset(self, quads: np.ndarray):
+        """The quads ``quads`` (K,), or ``ALL`` where they are most of the mesh."""
+        return ALL if len(quads) > 0.8 * self.m else quads
 
-def _slots_of(nodes: np.ndarray, slots: np.ndarray, start: np.ndarray):
-    """The slots (4 q + corner) of every node in ``nodes``, grouped by node: slots (T,), each
-    group's first position (G,) and size (G,)."""
-    count = start[nodes + 1] - start[nodes]
-    first = np.cumsum(count) - count
-    return slots[np.repeat(start[nodes] - first, count) + np.arange(int(count.sum()))], first, count
-
-
-def _ideal_square(x, y, corners_t, n):
-    """(n,), (n,) mean over the quads ``corners_t`` (4, K) of each corner of their best-fit square.
-
-    With sum conj(r_k) = 0 the fit is a = sum conj(r_k) z_k / 8, and corner k's proposal c + a r_k.
-    """
-    px, py = x[corners_t], y[corners_t]  # (4, K)
-    cx, cy = px.mean(axis=0), py.mean(axis=0)
-    # a = (ax + i ay) from conj(r) = (-1+1j, 1+1j, 1-1j, -1-1j)
-    sx, sy = px[1] + px[2] - px[0] - px[3], py[2] + py[3] - py[0] - py[1]
-    dx, dy = px[0] + px[1] - px[2] - px[3], py[1] + py[2] - py[0] - py[3]
-    ax, ay = 0.125 * (sx + sy), 0.125 * (dx + dy)
-    tx = np.concatenate([cx - ax + ay, cx + ax + ay, cx + ax - ay, cx - ax - ay])  # c + a r_k, k = 0..3
-    ty = np.concatenate([cy - ay - ax, cy + ay - ax, cy + ay + ax, cy - ay + ax])
-    ids = corners_t.ravel()
-    count = np.maximum(np.bincount(ids, minlength=n), 1)
-    return np.bincount(ids, tx, n) / count, np.bincount(ids, ty, n) / count
+    def ideal_square(self, xy: np.ndarray, quads) -> np.ndarray:
+        """(2, n) mean over the quads ``quads`` (indices or ``ALL``) of each corner of their
+        best-fit square, for the nodes all of whose quads are in ``quads`` (less elsewhere)."""
+        ct8 = self.ct8[:, quads]
+        p = xy.ravel()[ct8]
+        x, y = p[:4], p[4:]
+        # with sum conj(r_k) = 0, a = sum conj(r_k) z_k / 8 = (ax, ay) from conj(r) = (-1+1j, 1+1j, 1-1j, -1-1j)
+        ax = 0.125 * ((x[1] + x[2] - x[0] - x[3]) + (y[2] + y[3] - y[0] - y[1]))
+        ay = 0.125 * ((x[0] + x[1] - x[2] - x[3]) + (y[1] + y[2] - y[0] - y[3]))
+        cx, cy = 0.25 * np.add.reduce(x), 0.25 * np.add.reduce(y)
+        # c + a r_k, k = 0..3: x (cx - ax + ay, cx + ax + ay, cx + ax - ay, cx - ax - ay), y likewise
+        proposal = np.concatenate([(cx + R_RE * ax) - R_IM * ay, (cy + R_RE * ay) + R_IM * ax])  # (8, K)
+        total = np.bincount(ct8.ravel(), proposal.ravel(), 2 * self.n)  # elementwise: no BLAS, no SIMD sums
+        return (total / self.valence).reshape(2, self.n)
 
 
 class _Guard:
-    """Per-quad floors of the scaled Jacobian and edge ratio (see the module doc)."""
+    """Per-quad floors of the scaled Jacobian and edge ratio (see the module doc), and every quad's
+    current scaled Jacobian ``sj`` (M,)."""
 
-    def __init__(self, x, y, corners_t):
-        sj, ratio = _quality(x, y, corners_t)
+    def __init__(self, p):
+        sj, ratio = _quality_of(p)
         worst = max(min(float(sj.min()), 1.0), 0.0)
         self.sj = sj
         self.sj_floor = np.maximum(np.minimum(sj, max(worst, SJ_FLOOR)) - 1e-12, min(1e-6, 0.5 * worst))
         self.ratio_floor = np.minimum(0.5 * ratio, RATIO_FLOOR)
 
     def breaks(self, sj, ratio, quads):
-        return ~(sj >= self.sj_floor[quads]) | ~(ratio >= self.ratio_floor[quads])
+        return ~((sj >= self.sj_floor[quads]) & (ratio >= self.ratio_floor[quads]))
 
 
-def _accept(x, y, nx, ny, corners, ct, quads, guard, slots, start):
-    """Positions (n,), (n,) after putting back the nodes of quads breaking the guard, repeatedly.
+def _accept(xy, proposed, quads: _Quads, check, guard):
+    """Positions (2, n) after putting back the nodes of quads breaking the guard, repeatedly.
 
-    ``nx, ny`` are the proposed positions, ``quads`` the quads whose corners may have moved;
-    ``guard.sj`` is updated for every quad scored.
+    ``proposed`` (2, n) are the proposed positions, ``check`` the quads whose corners may have
+    moved (indices or ``ALL``); ``guard.sj`` is updated for every quad scored.
     """
-    check = quads
-    while len(check):
-        sj, ratio = _quality(nx, ny, ct[:, check])
+    while True:
+        sj, ratio = _quality_of(proposed.ravel()[quads.ct8[:, check]])
         guard.sj[check] = sj
-        bad = check[guard.breaks(sj, ratio, check)]
-        if not len(bad):
-            break
-        back = np.unique(corners[bad])
-        back = back[(nx[back] != x[back]) | (ny[back] != y[back])]
-        if not len(back):
-            break
-        nx[back], ny[back] = x[back], y[back]
-        check = _quads_of(back, slots, start, len(corners))
-    return nx, ny
+        bad = guard.breaks(sj, ratio, check)
+        if not np.logical_or.reduce(bad):
+            return proposed
+        back = np.zeros(quads.n, dtype=bool)
+        back[quads.ct[:, bad.nonzero()[0] if check is ALL else check[bad]]] = True
+        back &= np.logical_or.reduce(proposed != xy)
+        if not np.logical_or.reduce(back):
+            return proposed
+        proposed = np.where(back, xy, proposed)
+        check = quads.subset(np.logical_or.reduce(back[quads.ct]).nonzero()[0])
 
 
-def _moved_corner_quality(x, y, quads_t, corner, tx, ty):
-    """Scaled Jacobian and edge ratio (R, K) of quads ``quads_t`` (4, R) with corner ``corner`` (R,)
-    moved to each of the trial positions tx, ty (R, K); only the three corners it touches change."""
-    r = np.arange(len(corner))
-    a, b, o = (quads_t[(corner + k) % 4, r] for k in (3, 1, 2))  # previous, next, opposite
-    ax, ay, bx, by, ox, oy = (v[:, None] for v in (x[a], y[a], x[b], y[b], x[o], y[o]))
+def _moved_corner_quality(abo, tx, ty, ratio_floor):
+    """Scaled Jacobian (R, K) of quads whose corners after a moved node are b, o, a, CCW, at
+    ``abo`` (R, 6) (x of a, b, o, then y), with the node at each of the trial positions tx, ty
+    (R, K), and whether the edge ratio keeps ``ratio_floor`` (R,); only the three corners the node
+    touches change."""
+    ax, bx, ox, ay, by, oy = (abo[:, k, None] for k in range(6))
     inx, iny, outx, outy = tx - ax, ty - ay, bx - tx, by - ty  # edges (a -> moved), (moved -> b)
     box, boy, oax, oay = ox - bx, oy - by, ax - ox, ay - oy  # edges (b -> o), (o -> a): fixed
     l_in, l_out = inx * inx + iny * iny, outx * outx + outy * outy
@@ -177,13 +196,14 @@ def _moved_corner_quality(x, y, quads_t, corner, tx, ty):
         np.minimum((oax * iny - oay * inx) / np.sqrt(np.maximum(l_oa * l_in, TINY)),
                    (box * oay - boy * oax) / np.sqrt(np.maximum(l_bo * l_oa, TINY))),
     )
+    # shortest / longest >= floor, squared: no square root or division over the trials
     shortest = np.minimum(np.minimum(l_in, l_out), np.minimum(l_bo, l_oa))
     longest = np.maximum(np.maximum(l_in, l_out), np.maximum(l_bo, l_oa))
-    return sj, np.sqrt(shortest / np.maximum(longest, TINY))
+    return sj, shortest >= (ratio_floor * ratio_floor)[:, None] * np.maximum(longest, TINY)
 
 
-def _lift_worst(x, y, corners, ct, movable, line_ends, guard, slots, start, rounds: int, below: float):
-    """Max-min optimisation of the nodes of quads scoring under ``below``.
+def _lift_worst(xy, quads: _Quads, movable, line_ends, guard, rounds: int, below: float):
+    """Max-min optimisation of the nodes of quads scoring under ``below``; positions (2, n).
 
     Each round takes an independent set of their movable nodes (each the worst-ranked candidate
     in all its quads, so no two share a quad) and moves each to whichever of 9 trial positions
@@ -192,62 +212,92 @@ def _lift_worst(x, y, corners, ct, movable, line_ends, guard, slots, start, roun
     neighbours on their line are ``line_ends`` (n, 2) (-1 elsewhere), the same steps projected
     on the line and kept at least 5 % of the way from either neighbour) maximises the smallest
     scaled Jacobian of its quads without breaking the edge-ratio guard. No quad's score falls
-    below the smallest score around the node before the move.
+    below the smallest score around the node before the move. The moved quads' scores, computed
+    for the trials, are kept in ``guard.sj``.
     """
-    n = len(x)
-    angle = np.arange(8) * np.pi / 4
-    ring = np.exp(1j * angle)
-    big = np.iinfo(np.int64).max
-    pool = movable & (np.bincount(corners[guard.sj < below].ravel(), minlength=n) > 0)
+    pool = movable & (np.bincount(quads.ct[:, guard.sj < below].ravel(), minlength=quads.n) > 0)
+    flat = xy.ravel()
     for round_ in range(rounds):
-        steps = np.r_[0j, LIFT_RADII[round_ % len(LIFT_RADII)] * ring]  # (K,) this round's trial steps
-        cand = np.flatnonzero(pool)
-        slot, first, count = _slots_of(cand, slots, start)
-        worst = np.minimum.reduceat(guard.sj[slot // 4], first) if len(cand) else np.empty(0)
-        low = worst < below
-        cand, worst = cand[low], worst[low]
+        steps = STEPS[round_ % len(STEPS)]
+        cand = pool.nonzero()[0]
         if not len(cand):
             break
-        slot, first, count = _slots_of(cand, slots, start)
+        slot, first, count = quads.slots_of(cand)
+        quad = slot // 4
+        worst = np.minimum.reduceat(guard.sj[quad], first)
+        low = worst < below
+        if not np.logical_or.reduce(low):
+            break
+        if not np.logical_and.reduce(low):  # the low candidates and their slots
+            keep = low.repeat(count)
+            cand, worst, slot, quad, count = cand[low], worst[low], slot[keep], quad[keep], count[low]
+            first = count.cumsum() - count
         rank = np.empty(len(cand), dtype=np.int64)
-        rank[np.lexsort((cand, worst))] = np.arange(len(cand))
-        best = np.full(len(corners), big, dtype=np.int64)  # best-ranked candidate of every quad
-        np.minimum.at(best, slot // 4, np.repeat(rank, count))
-        chosen = np.minimum.reduceat(best[slot // 4], first) == rank  # independent: no shared quad
-        chosen = cand[chosen]
-        slot, first, count = _slots_of(chosen, slots, start)
-        row = np.repeat(np.arange(len(chosen)), count)  # (R,) chosen node of each incident slot
-        quad, corner = slot // 4, slot % 4
+        rank[worst.argsort(kind="stable")] = np.arange(len(cand))  # ties by node: cand is sorted
+        best = np.full(quads.m, len(cand), dtype=np.int64)  # best-ranked candidate of every quad
+        np.minimum.at(best, quad, rank.repeat(count))
+        chosen = np.minimum.reduceat(best[quad], first) == rank  # independent: no shared quad
+        keep = chosen.repeat(count)
+        slot, quad, count, chosen = slot[keep], quad[keep], count[chosen], cand[chosen]
+        first = count.cumsum() - count
+        row = np.arange(len(chosen)).repeat(count)  # (R,) chosen node of each incident slot
         # trial positions (C, K) of the chosen nodes, scaled to the mean edge of their quads
-        z = x[chosen] + 1j * y[chosen]
-        zq = x[ct[:, quad]] + 1j * y[ct[:, quad]]  # (4, R)
-        local = np.minimum.reduceat(np.abs(zq[NEXT] - zq).mean(axis=0), first)
-        trial = z[:, None] + local[:, None] * steps[None, :]
+        z = flat[chosen] + 1j * flat[chosen + quads.n]
+        p = flat[quads.ct8[:, quad]]  # (8, R)
+        zq = p[:4] + 1j * p[4:]
+        local = np.minimum.reduceat(0.25 * np.add.reduce(np.abs(zq[NEXT] - zq)), first)
+        trial = z[:, None] + local[:, None] * steps
         ends = line_ends[chosen]
         sliding = ends[:, 0] >= 0
-        if sliding.any():  # along the line only
-            a = x[ends[sliding, 0]] + 1j * y[ends[sliding, 0]]
-            d = x[ends[sliding, 1]] + 1j * y[ends[sliding, 1]] - a
-            t = ((z[sliding] - a) / d).real[:, None] + steps.real[None, :] * (local[sliding] / np.abs(d))[:, None]
-            trial[sliding] = a[:, None] + np.clip(t, LIFT_CLIP, 1 - LIFT_CLIP) * d[:, None]
+        if np.logical_or.reduce(sliding):  # along the line only
+            ends = ends[sliding]
+            a = flat[ends[:, 0]] + 1j * flat[ends[:, 0] + quads.n]
+            d = flat[ends[:, 1]] + 1j * flat[ends[:, 1] + quads.n] - a
+            t = ((z[sliding] - a) / d).real[:, None] + steps.real * (local[sliding] / np.abs(d))[:, None]
+            trial[sliding] = a[:, None] + np.minimum(np.maximum(t, LIFT_CLIP), 1 - LIFT_CLIP) * d[:, None]
             trial[sliding, 0] = z[sliding]
-        sj, ratio = _moved_corner_quality(x, y, ct[:, quad], corner, trial.real[row], trial.imag[row])
-        score = np.where(ratio >= guard.ratio_floor[quad, None], sj, -np.inf)  # (R, K)
+        abo = p[ABO[slot % 4], np.arange(len(slot))[:, None]]  # (R, 6)
+        sj, keeps = _moved_corner_quality(abo, trial.real[row], trial.imag[row], guard.ratio_floor[quad])
+        score = np.where(keeps, sj, -np.inf)  # (R, K)
         lowest = np.minimum.reduceat(score, first, axis=0)  # (C, K)
         total = np.add.reduceat(np.maximum(score, -1.0), first, axis=0)
         # the highest minimum; among trials within 1e-9 of it (a corner no trial can change often
         # decides the minimum) the highest sum
-        tied = lowest >= lowest.max(axis=1, keepdims=True) - 1e-9
-        choice = np.argmax(np.where(tied, total, -np.inf), axis=1)
+        tied = lowest >= np.maximum.reduce(lowest, axis=1)[:, None] - 1e-9
+        choice = np.where(tied, total, -np.inf).argmax(axis=1)
         pick = trial[np.arange(len(chosen)), choice]
-        x, y = x.copy(), y.copy()
-        x[chosen], y[chosen] = pick.real, pick.imag
-        changed = _quads_of(chosen[choice != 0], slots, start, len(corners))
+        flat = flat.copy()
+        flat[chosen], flat[chosen + quads.n] = pick.real, pick.imag
+        moved = (choice != 0).repeat(count)  # (R,) slots of moved nodes
+        changed = quad[moved]  # each quad once: the chosen nodes share none
         pool[chosen[choice == 0]] = False  # tried and stayed: retried only if something around moves
-        pool[corners[changed].ravel()] = True
+        pool[quads.ct[:, changed]] = True
         pool &= movable
-        guard.sj[changed] = _quality(x, y, ct[:, changed])[0]
-    return x, y
+        guard.sj[changed] = sj[moved, choice[row[moved]]]
+    return flat.reshape(2, quads.n)
+
+
+def _sweep(xy, quads: _Quads, movable, sliding, guard, sweeps: int, settled: float):
+    """Positions (2, n) after ``sweeps`` ideal-square sweeps of the movable nodes (n,) bool of
+    quads scoring under 1 - ``settled``; ``sliding`` (nodes, previous, next neighbour on their
+    line), each (S,). The moved quads' scores are kept in ``guard.sj``."""
+    slide, prv, nxt = sliding
+    ends = np.concatenate([prv, nxt])
+    for _ in range(sweeps):
+        restless = np.bincount(quads.ct[:, guard.sj < 1.0 - settled].ravel(), minlength=quads.n) > 0
+        restless &= movable
+        if not np.logical_or.reduce(restless):
+            break
+        active = quads.subset(np.logical_or.reduce(restless[quads.ct]).nonzero()[0])
+        proposed = np.where(restless, quads.ideal_square(xy, active), xy)
+        if len(slide):  # projected on the line through the neighbours, kept between them
+            g = xy[:, ends]  # (2, 2S): the neighbours before, then after
+            a, d = g[:, :len(slide)], g[:, len(slide):] - g[:, :len(slide)]
+            t = np.add.reduce((proposed[:, slide] - a) * d) / np.add.reduce(d * d)
+            t = np.minimum(np.maximum(t, SWEEP_CLIP), 1 - SWEEP_CLIP)
+            proposed[:, slide] = np.where(restless[slide], a + t * d, xy[:, slide])
+        xy = _accept(xy, proposed, quads, active, guard)
+    return xy
 
 
 def smooth(
@@ -276,37 +326,22 @@ def smooth(
                     + mesh.boundary_segment, -1)
     border = np.where(mesh.interface_segment >= 0, max(int(line.max()) + 1, 0) + mesh.interface_segment, -1)
     slide, prv, nxt, fixed = sliding_nodes(
-        n, np.concatenate([mesh.boundary_edges, mesh.interface_edges]), np.concatenate([line, border])
+        np.concatenate([mesh.boundary_edges, mesh.interface_edges]), np.concatenate([line, border])
     )
-    pinned = np.zeros(n, dtype=bool)
-    pinned[fixed] = True
-    slots, start = _incidence(corners, n)
+    movable = np.ones(n, dtype=bool)
+    movable[fixed] = False
+    quads = _Quads(corners, n)
     # a unit frame: scores stay in range for any coordinates; nodes that do not move keep their bits
     origin = mesh.points.min(axis=0)
-    scale = float(np.ptp(mesh.points, axis=0).max()) or 1.0
-    x, y = (mesh.points[:, 0] - origin[0]) / scale, (mesh.points[:, 1] - origin[1]) / scale
-    x0, y0 = x.copy(), y.copy()
-    ct = np.ascontiguousarray(corners.T)  # (4, M) corner-major
-    guard = _Guard(x, y, ct)
-    for _ in range(sweeps):
-        restless = np.bincount(corners[guard.sj < 1.0 - settled].ravel(), minlength=n) > 0
-        restless &= ~pinned
-        if not restless.any():
-            break
-        active = np.flatnonzero(restless[corners].any(axis=1))
-        tx, ty = _ideal_square(x, y, ct[:, active] if len(active) < len(corners) else ct, n)
-        tx, ty = np.where(restless, tx, x), np.where(restless, ty, y)
-        if len(slide):
-            ax, ay, dx, dy = x[prv], y[prv], x[nxt] - x[prv], y[nxt] - y[prv]
-            t = np.clip(((tx[slide] - ax) * dx + (ty[slide] - ay) * dy) / (dx * dx + dy * dy), SWEEP_CLIP, 1 - SWEEP_CLIP)
-            keep = ~restless[slide]
-            tx[slide] = np.where(keep, x[slide], ax + t * dx)
-            ty[slide] = np.where(keep, y[slide], ay + t * dy)
-        x, y = _accept(x, y, tx, ty, corners, ct, active, guard, slots, start)
+    scale = float((mesh.points.max(axis=0) - origin).max()) or 1.0
+    xy0 = (mesh.points.T - origin[:, None]) / scale  # (2, n)
+    xy = xy0
+    guard = _Guard(xy.ravel()[quads.ct8])
+    xy = _sweep(xy, quads, movable, (slide, prv, nxt), guard, sweeps, settled)
     line_ends = np.full((n, 2), -1, dtype=np.int64)
     line_ends[slide, 0], line_ends[slide, 1] = prv, nxt
-    x, y = _lift_worst(x, y, corners, ct, ~pinned, line_ends, guard, slots, start, lift_rounds, lift_below)
-    moved = (x != x0) | (y != y0)
+    xy = _lift_worst(xy, quads, movable, line_ends, guard, lift_rounds, lift_below)
+    moved = (xy != xy0).any(axis=0)
     points = mesh.points.copy()
-    points[moved] = origin + scale * np.column_stack([x[moved], y[moved]])
+    points[moved] = origin + scale * xy[:, moved].T
     return mesh.replace(points=points)
