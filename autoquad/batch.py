@@ -165,7 +165,8 @@ class Result:
                          a worker's result travels with it as WKB bytes, which progress callbacks
                          see, decoded for all results in one call before they are returned)
     key                  run_batch: the digest of the feature, its options and the format, which
-                         the journal records for the output (None for other results)
+                         the journal records for the output (None for a failed feature, and in
+                         mesh_many)
     prepared             what preparing the input changed: merged (vertices), repaired,
                          simplified, area_change (autoquad.prepare.summary); None if it failed first
     """
@@ -694,7 +695,7 @@ def _plan_run(feats, names, out: Path, base: dict, fmt: str, force: bool, proper
             results[feat.index] = Result(
                 feat.index, feat.id, "skipped", feat.source, n_elements=line["n_elements"],
                 n_nodes=line["n_nodes"], min_scaled_jacobian=line["min_scaled_jacobian"],
-                seconds=line["seconds"], output=Path(task.path).name, prepared=line.get("prepared"),
+                seconds=line["seconds"], output=Path(task.path).name, prepared=line.get("prepared"), key=line["key"],
             )
             continue
         todo.append(replace(task, options=opts))

@@ -283,6 +283,7 @@ def test_rerun_skips_complete_outputs_and_redoes_changed_ones(tmp_path):
     again = run_batch([src], tmp_path / "out", jobs=1, kind="quad9")
     assert [r.status for r in again.results] == ["skipped"] * 6
     assert [r.n_nodes for r in again.results] == [r.n_nodes for r in first.results]
+    assert [r.key for r in again.results] == [r.key for r in first.results] and len({r.key for r in first.results}) == 6
     assert stamp == {p.name: p.stat().st_mtime_ns for p in (tmp_path / "out").glob("*.npz")}
     feats[2]["geometry"] = mapping(shapely.box(0, 0, 1, 5))
     write_collection(src, feats)
