@@ -56,8 +56,8 @@ def _by_grid(points, a, b, reach):
     cell = float(np.hypot(bx - ax, by - ay).mean()) + 2.0 * reach
     ox, oy = min(float(x0.min()), float(px.min())), min(float(y0.min()), float(py.min()))
     top = max(float(x1.max()), float(px.max()), float(y1.max()), float(py.max()))
-    if not (cell > 0 and np.isfinite([cell, ox, oy, top]).all()):
-        return None
+    if not (cell > 0 and np.isfinite([cell, ox, oy, top]).all() and (top - min(ox, oy)) / cell < 2.0**31):
+        return None  # non-finite, or more cells along a side than int64 keys of two indices hold
     cx0, cx1 = ((x0 - ox) // cell).astype(np.int64), ((x1 - ox) // cell).astype(np.int64)
     cy0, cy1 = ((y0 - oy) // cell).astype(np.int64), ((y1 - oy) // cell).astype(np.int64)
     wide = cx1 - cx0 + 1

@@ -64,3 +64,10 @@ def test_few_segments_go_to_the_tree(monkeypatch):
     points, a, b = soup(np.random.default_rng(6), n_segments=near.GRID_MIN - 1)
     monkeypatch.setattr(near, "_by_grid", lambda *args: pytest.fail("the grid ran"))
     assert len(near.near_segments(points, a, b, 1e-2)[0])
+
+
+def test_a_point_far_beyond_the_cells_goes_to_the_tree():
+    points, a, b = soup(np.random.default_rng(8))
+    points = np.vstack([points, [[1e12, 1e12]]])
+    assert near._by_grid(points, a, b, 1e-3) is None
+    assert pairs(near.near_segments(points, a, b, 1e-3)) == pairs(near._by_tree(points, a, b, 1e-3))
