@@ -172,7 +172,7 @@ def _check_hanging(mesh: Mesh, boundary: np.ndarray, tol: float):
     if not len(boundary):
         return
     # each edge less tol at either end (where a node is at the end, not inside): a node's own
-    # edges then lie outside its reach, so the tree measures only edges it may hang on
+    # edges then lie outside its reach, so near_segments measures only edges it may hang on
     ends = mesh.points[boundary]  # (B, 2, 2)
     along = ends[:, 1] - ends[:, 0]
     length = np.linalg.norm(along, axis=1)
@@ -307,7 +307,7 @@ def _off_boundary(mesh: Mesh, domain, probes: np.ndarray, tol: float) -> np.ndar
         for k in range(3):
             off[k, tagged] = segment_distance(probes[k][tagged], starts[flat], ends[flat]) > tol
     rest = np.flatnonzero(~tagged)
-    if len(rest):  # against every input edge near it (a tree of the edges, not the whole boundary)
+    if len(rest):  # against the input edges near it (near_segments), not the whole boundary
         starts, ends, _ = _input_segments(domain)
         near, _ = near_segments(probes[:, rest].reshape(-1, 2), starts, ends, tol)
         on = np.zeros(3 * len(rest), dtype=bool)
