@@ -426,9 +426,9 @@ def _check_borders_shared(mesh: Mesh, tol: float):
         return
     edges = mesh.corners[cell[:, None], LOCAL_EDGES[local]]
     region = mesh.regions[cell]
-    tree = shapely.STRtree(shapely.linestrings(mesh.points[edges]))
-    mid = mesh.points[edges].mean(axis=1)
-    ei, li = tree.query(shapely.points(mid), predicate="dwithin", distance=tol)
+    ends = mesh.points[edges]  # (B, 2, 2)
+    mid = ends.mean(axis=1)
+    ei, li = near_segments(mid, ends[:, 0], ends[:, 1], tol)
     apart = region[ei] != region[li]
     if apart.any():
         e, other = ei[apart][0], li[apart][0]
@@ -702,8 +702,8 @@ class _SideStore:
     def place(self) -> np.ndarray:
         """Put every added side's nodes in place; returns them all (N,)."""
         placed = []
+        qs = np.concatenate([q for q, _ in self.added])
         for k in range(4):
-            qs = np.concatenate([q for q, _ in self.added])
             nodes = np.concatenate([s[k].ravel() for _, s in self.added])
             length = np.repeat([s[k].shape[1] for _, s in self.added], [len(q) for q, _ in self.added])
             row, step = ranks(length)

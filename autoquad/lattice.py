@@ -66,12 +66,17 @@ def _compact_corners(mesh: Mesh):
     """Corner points and quads renumbered 0..V-1 (drops higher-order nodes), the old->new map,
     and whether that is the identity (a quad4 mesh using every node: the mesh's own numbering)."""
     corners = mesh.corners
-    if mesh.kind == "quad4" and np.bincount(corners.ravel(), minlength=mesh.n_points).all():
+    if _own_numbering(mesh):
         return mesh.points, corners.astype(np.int64, copy=False), np.arange(mesh.n_points), True
     used, quads = unique_ints(corners, inverse=True)
     remap = np.full(mesh.n_points, -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
     return mesh.points[used], quads.reshape(-1, 4).astype(np.int64), remap, False
+
+
+def _own_numbering(mesh: Mesh) -> bool:
+    """True if ``mesh`` is a quad4 mesh using every node: its corners are numbered 0..V-1."""
+    return mesh.kind == "quad4" and bool(np.bincount(mesh.cells.ravel(), minlength=mesh.n_points).all())
 
 
 def _node_table(kind) -> np.ndarray:
@@ -122,7 +127,7 @@ def _template(mu: int, nv: int, name: str) -> _Template:
     lat = np.asarray(kind.lattice)
     rows, cols = b[..., None] * p + lat[:, 1], a[..., None] * p + lat[:, 0]
     template = _Template(sides, ju, iu, weights, rows, cols, np.arange(mu * nv))
-    for array in (*(a for side in sides for a in side), ju, iu, weights, rows, cols, template.elements):
+    for array in (*(offsets for side in sides for offsets in side), ju, iu, weights, rows, cols, template.elements):
         array.flags.writeable = False
     return template
 
@@ -250,10 +255,7 @@ def lattice_mesh(
 def _undivided(mesh: Mesh, m, n) -> bool:
     """True if ``mesh`` is a quad4 mesh using every node and m = n = 1 everywhere: the lattice of
     quad4 elements is then the mesh itself."""
-    return (
-        mesh.kind == "quad4" and bool((np.asarray(m) == 1).all() and (np.asarray(n) == 1).all())
-        and bool(np.bincount(mesh.cells.ravel(), minlength=mesh.n_points).all())
-    )
+    return bool((np.asarray(m) == 1).all() and (np.asarray(n) == 1).all()) and _own_numbering(mesh)
 
 
 def _as_lattice(mesh: Mesh, max_elements, how: str, resolved: bool) -> Mesh:

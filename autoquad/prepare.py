@@ -68,6 +68,7 @@ from .errors import (
     SliverError,
     ZeroAreaError,
 )
+from .graph import components
 from .messages import pt as _pt
 from .near import near_segments, segment_distance
 
@@ -502,9 +503,6 @@ def _near_pairs(r: _Rings, tol: np.ndarray):
 def _snap(r: _Rings, tol: np.ndarray, frozen: np.ndarray, pairs) -> np.ndarray:
     """Vertices closer than tol to another move onto the first of their cluster (``frozen`` ones
     stay out); returns the moved vertices' old positions (K, d). ``pairs``: from _near_pairs."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
     v, e, nxt, pair_tol = pairs
     xy = r.xy[:, :2]
     a = np.r_[v, v]
@@ -514,7 +512,7 @@ def _snap(r: _Rings, tol: np.ndarray, frozen: np.ndarray, pairs) -> np.ndarray:
     if not len(a):
         return r.xy[:0]
     n = len(xy)
-    _, label = connected_components(coo_matrix((np.ones(len(a)), (a, b)), shape=(n, n)), directed=False)
+    _, label = components(n, a, b)
     rep = np.full(label.max() + 1, n)
     np.minimum.at(rep, label, np.arange(n))
     rep = rep[label]

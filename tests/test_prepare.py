@@ -4,6 +4,7 @@ checks that hold the result to its input (autoquad.prepare)."""
 import csv
 import json
 import re
+import sys
 import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -89,6 +90,16 @@ def test_countries_with_near_duplicates_are_merged_and_meshed(iso):
     autoquad.check(mesh, domain=given)  # within the merge tolerance of the input
     assert mesh.domain.area == pytest.approx(given.area, rel=1e-12)
     assert shapely.hausdorff_distance(mesh.domain.boundary, given.boundary) < TOLERANCE * extent(given) or iso == "SDN"
+
+
+def test_merging_needs_only_the_core_dependencies(monkeypatch):
+    """scipy is no dependency of autoquad: vertices move onto their cluster's first without it."""
+    monkeypatch.setitem(sys.modules, "scipy", None)  # any import of scipy now fails
+    monkeypatch.setitem(sys.modules, "scipy.sparse", None)
+    ring = [(0, 0), (1, 0), (1, 1), (0.5, 1), (0.5 + 1e-12, 1 + 1e-12), (0, 1)]
+    with pytest.warns(MergeWarning, match="1 vertices moved onto a vertex"):
+        domain = as_domain(ring)
+    assert shapely.get_num_coordinates(domain.polygon) == 6  # five vertices, ring closed
 
 
 def test_sudan_spikes_thinner_than_the_tolerance_are_removed():
