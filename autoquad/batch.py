@@ -50,7 +50,6 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
-import shapely
 
 from .api import mesh as mesh_geometry
 from .errors import AutoquadError, AutoquadWarning, ElementLimitError, FormatError, InputError, OptionError
@@ -161,9 +160,7 @@ class Result:
     error                the exception of a failed feature
     seconds              meshing time (including the estimate and the checks)
     outline, crs         the meshed domain (shapely MultiPolygon) and its CRS, for
-                         :func:`autoquad.frames.to_geodataframe` (None unless meshed in this run;
-                         a worker's result travels with it as WKB bytes, which progress callbacks
-                         see, decoded for all results in one call before they are returned)
+                         :func:`autoquad.frames.to_geodataframe` (None unless meshed in this run)
     key                  run_batch: the digest of the feature, its options and the format, which
                          the journal records for the output (None for a failed feature, and in
                          mesh_many)
@@ -211,14 +208,6 @@ class _Task:
     max_elements: int
     path: str | None = None  # output file (run_batch); None keeps the mesh in the result (mesh_many)
     format: str | None = None  # run_batch: the output's format, part of its digest
-
-
-def _decode_outlines(results) -> None:
-    """Outlines of results that came back from workers (WKB bytes) decoded in one shapely call."""
-    pending = [r for r in results if isinstance(r.outline, bytes)]
-    if pending:
-        for r, outline in zip(pending, shapely.from_wkb([r.outline for r in pending])):
-            r.outline = outline
 
 
 def _portable(exc: BaseException) -> Exception:
@@ -270,18 +259,8 @@ def _forget(task: _Task) -> None:
         Path(task.path).unlink(missing_ok=True)
 
 
-def _run_remote(task: _Task) -> Result:
-    """_run_task in a worker process: the outline goes back as WKB, for :func:`_decode_outlines`
-    (one shapely call for all results in the parent instead of one per result, each run cold
-    between the workers' replies)."""
-    result = _run_task(task)
-    if isinstance(result.outline, shapely.Geometry):
-        result.outline = shapely.to_wkb(result.outline)
-    return result
-
-
 def _run_chunk(tasks: list[_Task]) -> list[Result]:
-    return [_run_remote(t) for t in tasks]
+    return [_run_task(t) for t in tasks]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -336,12 +315,12 @@ def _lost(task: _Task, why: str | None) -> Result:
             "(a crash in native code or the system killing it, e.g. out of memory)"
         )
     else:
-        error = InputError(f"{where}: expected a feature a worker process can mesh, got one that {why}; mesh it with jobs=1")
+        error = InputError(f"{where}: expected a feature a worker process can mesh, got one that {why}; what cannot travel between processes meshes with jobs=1")
     _forget(task)
     return Result(feat.index, feat.id, "failed", feat.source, error=error)
 
 
-TARGET = "autoquad.batch:_run_remote"
+TARGET = "autoquad.batch:_run_task"
 
 
 def _run_workers(tasks: list[_Task], pool: Workers, emit) -> None:
@@ -461,7 +440,6 @@ def mesh_many(
             progress(len(results), len(tasks), r)
 
     _execute(tasks, jobs, dask, emit)
-    _decode_outlines(results.values())
     return [results[f.index] for f in feats]
 
 
@@ -656,16 +634,14 @@ def run_batch(
             for name in SUMMARIES:  # a summary exists only for a run that ended
                 (out / name).unlink(missing_ok=True)
             _execute(todo, jobs, dask, emit, pool)
-        except KeyboardInterrupt:
+        except BaseException as stop:
             stack.close()  # the workers are killed before their temporary files are removed
             journal.close()
             _clean_temporaries(out)
-            raise BatchInterrupted(len(results), len(feats)) from None
-        except BaseException:
-            journal.close()
+            if isinstance(stop, KeyboardInterrupt):
+                raise BatchInterrupted(len(results), len(feats)) from None
             raise
         journal.close(keep=[names[f.index] for f in feats if results[f.index].ok])
-        _decode_outlines(results.values())
         summary = BatchSummary(
             [results[f.index] for f in feats], out,
             {**base, "format": format, "properties": properties, "max_elements": max_elements},

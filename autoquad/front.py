@@ -30,11 +30,11 @@ import numpy as np
 import shapely
 import triangle
 
+from .arrays import ranks, sort_runs
 from .errors import OptionError, ResolutionError, SliverError
 from .geometry import Domain, as_domain
 from .limits import refuse_pieces
 from .mesh import Mesh
-from .arrays import sort_runs
 from .pairing import match_triangles
 from .sizing import size_at
 
@@ -63,8 +63,7 @@ def _resample(coords: np.ndarray, spacing) -> tuple[np.ndarray, np.ndarray]:
         pieces = np.maximum(1, np.rint(length / spacing))
     refuse_pieces(float(pieces.sum()), "the front's spacing")  # before the int64 cast and the arrays
     pieces = pieces.astype(np.int64)
-    edge = np.arange(n).repeat(pieces)
-    step = np.arange(len(edge)) - (pieces.cumsum() - pieces).repeat(pieces)
+    edge, step = ranks(pieces)
     t = (step / pieces[edge])[:, None]
     return start[edge] + t * vec[edge], edge
 

@@ -76,7 +76,8 @@ def chord_counts(mesh: Mesh, size) -> tuple[np.ndarray, np.ndarray]:
     """Per-quad division counts (m (C,), n (C,)) giving edges of about ``size`` (number or callable).
 
     A chord's count is the mean of length / size over its edges weighted by their quads' areas,
-    so the quads holding the area get elements of the asked size (see the module doc).
+    so the quads holding the area get elements of the asked size (see the module doc); the plain
+    mean for a chord whose quads have no area at all.
     """
     size = size_function(size)
     label, count = chords(mesh)
@@ -88,7 +89,10 @@ def chord_counts(mesh: Mesh, size) -> tuple[np.ndarray, np.ndarray]:
     d1, d2 = p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]
     weight = np.repeat(0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]), 4)
     chord = label[:, [0, 1, 0, 1]].ravel()
-    mean = np.bincount(chord, weights=ratio * weight, minlength=count) / np.bincount(chord, weights=weight, minlength=count)
+    total = np.bincount(chord, weights=weight, minlength=count)
+    flat = total == 0  # a chord of quads without area (a degenerate manual mesh): the plain mean
+    weight = np.where(flat[chord], 1.0, weight)
+    mean = np.bincount(chord, weights=ratio * weight, minlength=count) / np.where(flat, np.bincount(chord, minlength=count), total)
     refuse_divisions(float(np.max(mean, initial=0.0)) if np.isfinite(mean).all() else np.inf, "size")
     per_chord = np.maximum(1, np.rint(mean)).astype(np.int64)
     return per_chord[label[:, 0]], per_chord[label[:, 1]]

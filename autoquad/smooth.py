@@ -38,9 +38,11 @@ alignment and threads, so every run gives the same mesh.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from .arrays import sort_runs
+from .arrays import ranks, sort_runs
 from .errors import OptionError
 from .mesh import Mesh
 
@@ -53,8 +55,8 @@ SJ_FLOOR, RATIO_FLOOR = 0.2, 0.1
 TINY = 1e-300
 LIFT_RADII = (0.5, 0.15)  # trial steps of the max-min pass, in mean edge lengths
 SWEEP_CLIP, LIFT_CLIP = 0.25, 0.05  # sliding nodes keep this share of the way from either neighbour
-ABO = np.array([PREV, NEXT, OPPOSITE])  # (3, 4): corners before, after and opposite corner k
-ABO = np.concatenate([ABO, ABO + 4]).T  # (4, 6): their rows in (x_0..x_3, y_0..y_3)
+_BEFORE_AFTER_OPPOSITE = np.array([PREV, NEXT, OPPOSITE])  # (3, 4): corners before, after, opposite corner k
+ABO = np.concatenate([_BEFORE_AFTER_OPPOSITE, _BEFORE_AFTER_OPPOSITE + 4]).T  # (4, 6): their rows in (x_0..x_3, y_0..y_3)
 ALL = slice(None)  # every quad, where a subset would cost more to gather than it saves
 STEPS = [np.r_[0j, r * np.exp(0.25j * np.pi * np.arange(8))] for r in LIFT_RADII]  # (9,) trial steps by round
 
@@ -121,8 +123,8 @@ class _Quads:
         position (G,) and size (G,)."""
         start = self.start[nodes]
         count = self.start[nodes + 1] - start
-        first = count.cumsum() - count
-        return self.slots[(start - first).repeat(count) + np.arange(first[-1] + count[-1])], first, count
+        group, k = ranks(count)
+        return self.slots[start[group] + k], count.cumsum() - count, count
 
     def subset(self, quads: np.ndarray):
         """The quads ``quads`` (K,), or ``ALL`` where they are most of the mesh."""
@@ -169,15 +171,15 @@ def _accept(xy, proposed, quads: _Quads, check, guard):
         sj, ratio = _quality_of(proposed.ravel()[quads.ct8[:, check]])
         guard.sj[check] = sj
         bad = guard.breaks(sj, ratio, check)
-        if not np.logical_or.reduce(bad):
+        if not bad.any():
             return proposed
         back = np.zeros(quads.n, dtype=bool)
         back[quads.ct[:, bad.nonzero()[0] if check is ALL else check[bad]]] = True
-        back &= np.logical_or.reduce(proposed != xy)
-        if not np.logical_or.reduce(back):
+        back &= (proposed != xy).any(axis=0)
+        if not back.any():
             return proposed
         proposed = np.where(back, xy, proposed)
-        check = quads.subset(np.logical_or.reduce(back[quads.ct]).nonzero()[0])
+        check = quads.subset(back[quads.ct].any(axis=0).nonzero()[0])
 
 
 def _moved_corner_quality(abo, tx, ty, ratio_floor):
@@ -207,8 +209,8 @@ def _lift_worst(xy, quads: _Quads, movable, line_ends, guard, rounds: int, below
 
     Each round takes an independent set of their movable nodes (each the worst-ranked candidate
     in all its quads, so no two share a quad) and moves each to whichever of 9 trial positions
-    (the current one, 8 directions at a radius of ``LIFT_RADII`` mean edges of its quads, the
-    radii taken in turn round by round; for sliding nodes, whose
+    (the current one, 8 directions at a radius of ``LIFT_RADII`` times the smallest mean edge
+    of its quads, the radii taken in turn round by round; for sliding nodes, whose
     neighbours on their line are ``line_ends`` (n, 2) (-1 elsewhere), the same steps projected
     on the line and kept at least 5 % of the way from either neighbour) maximises the smallest
     scaled Jacobian of its quads without breaking the edge-ratio guard. No quad's score falls
@@ -216,7 +218,7 @@ def _lift_worst(xy, quads: _Quads, movable, line_ends, guard, rounds: int, below
     for the trials, are kept in ``guard.sj``.
     """
     pool = movable & (np.bincount(quads.ct[:, guard.sj < below].ravel(), minlength=quads.n) > 0)
-    flat = xy.ravel()
+    flat = xy.ravel().copy()  # the caller's positions stay as they were
     for round_ in range(rounds):
         steps = STEPS[round_ % len(STEPS)]
         cand = pool.nonzero()[0]
@@ -226,9 +228,9 @@ def _lift_worst(xy, quads: _Quads, movable, line_ends, guard, rounds: int, below
         quad = slot // 4
         worst = np.minimum.reduceat(guard.sj[quad], first)
         low = worst < below
-        if not np.logical_or.reduce(low):
+        if not low.any():
             break
-        if not np.logical_and.reduce(low):  # the low candidates and their slots
+        if not low.all():  # the low candidates and their slots
             keep = low.repeat(count)
             cand, worst, slot, quad, count = cand[low], worst[low], slot[keep], quad[keep], count[low]
             first = count.cumsum() - count
@@ -241,7 +243,7 @@ def _lift_worst(xy, quads: _Quads, movable, line_ends, guard, rounds: int, below
         slot, quad, count, chosen = slot[keep], quad[keep], count[chosen], cand[chosen]
         first = count.cumsum() - count
         row = np.arange(len(chosen)).repeat(count)  # (R,) chosen node of each incident slot
-        # trial positions (C, K) of the chosen nodes, scaled to the mean edge of their quads
+        # trial positions (C, K) of the chosen nodes, scaled to the smallest mean edge of their quads
         z = flat[chosen] + 1j * flat[chosen + quads.n]
         p = flat[quads.ct8[:, quad]]  # (8, R)
         zq = p[:4] + 1j * p[4:]
@@ -249,7 +251,7 @@ def _lift_worst(xy, quads: _Quads, movable, line_ends, guard, rounds: int, below
         trial = z[:, None] + local[:, None] * steps
         ends = line_ends[chosen]
         sliding = ends[:, 0] >= 0
-        if np.logical_or.reduce(sliding):  # along the line only
+        if sliding.any():  # along the line only
             ends = ends[sliding]
             a = flat[ends[:, 0]] + 1j * flat[ends[:, 0] + quads.n]
             d = flat[ends[:, 1]] + 1j * flat[ends[:, 1] + quads.n] - a
@@ -266,7 +268,6 @@ def _lift_worst(xy, quads: _Quads, movable, line_ends, guard, rounds: int, below
         tied = lowest >= np.maximum.reduce(lowest, axis=1)[:, None] - 1e-9
         choice = np.where(tied, total, -np.inf).argmax(axis=1)
         pick = trial[np.arange(len(chosen)), choice]
-        flat = flat.copy()
         flat[chosen], flat[chosen + quads.n] = pick.real, pick.imag
         moved = (choice != 0).repeat(count)  # (R,) slots of moved nodes
         changed = quad[moved]  # each quad once: the chosen nodes share none
@@ -286,9 +287,9 @@ def _sweep(xy, quads: _Quads, movable, sliding, guard, sweeps: int, settled: flo
     for _ in range(sweeps):
         restless = np.bincount(quads.ct[:, guard.sj < 1.0 - settled].ravel(), minlength=quads.n) > 0
         restless &= movable
-        if not np.logical_or.reduce(restless):
+        if not restless.any():
             break
-        active = quads.subset(np.logical_or.reduce(restless[quads.ct]).nonzero()[0])
+        active = quads.subset(restless[quads.ct].any(axis=0).nonzero()[0])
         proposed = np.where(restless, quads.ideal_square(xy, active), xy)
         if len(slide):  # projected on the line through the neighbours, kept between them
             g = xy[:, ends]  # (2, 2S): the neighbours before, then after
@@ -298,6 +299,44 @@ def _sweep(xy, quads: _Quads, movable, sliding, guard, sweeps: int, settled: flo
             proposed[:, slide] = np.where(restless[slide], a + t * d, xy[:, slide])
         xy = _accept(xy, proposed, quads, active, guard)
     return xy
+
+
+@dataclass(frozen=True, eq=False)
+class _Setup:
+    """What :func:`smooth` starts from: the quads, the nodes' roles (sliding: nodes, previous and
+    next neighbour on their line, each (S,); ``line_ends`` (n, 2) the same neighbours, -1 for the
+    others; ``movable`` (n,)), positions in the unit frame (2, n) with its origin (2,) and scale,
+    and the guard with the starting scores."""
+
+    quads: _Quads
+    sliding: tuple
+    line_ends: np.ndarray
+    movable: np.ndarray
+    xy: np.ndarray
+    origin: np.ndarray
+    scale: float
+    guard: _Guard
+
+
+def _setup(mesh: Mesh) -> _Setup:
+    """The :class:`_Setup` of the quad4 ``mesh`` (at least one quad)."""
+    n = mesh.n_points
+    line = np.where(mesh.boundary_segment >= 0, mesh.boundary_ring * (int(mesh.boundary_segment.max()) + 1)
+                    + mesh.boundary_segment, -1)
+    border = np.where(mesh.interface_segment >= 0, max(int(line.max()) + 1, 0) + mesh.interface_segment, -1)
+    slide, prv, nxt, fixed = sliding_nodes(
+        np.concatenate([mesh.boundary_edges, mesh.interface_edges]), np.concatenate([line, border])
+    )
+    movable = np.ones(n, dtype=bool)
+    movable[fixed] = False
+    line_ends = np.full((n, 2), -1, dtype=np.int64)
+    line_ends[slide, 0], line_ends[slide, 1] = prv, nxt
+    quads = _Quads(mesh.corners, n)
+    # a unit frame: scores stay in range for any coordinates; nodes that do not move keep their bits
+    origin = mesh.points.min(axis=0)
+    scale = float((mesh.points.max(axis=0) - origin).max()) or 1.0
+    xy = (mesh.points.T - origin[:, None]) / scale  # (2, n)
+    return _Setup(quads, (slide, prv, nxt), line_ends, movable, xy, origin, scale, _Guard(xy.ravel()[quads.ct8]))
 
 
 def smooth(
@@ -318,30 +357,12 @@ def smooth(
     """
     if mesh.kind != "quad4":
         raise OptionError(f"smooth: expected a quad4 (coarse) mesh, got {mesh.kind}")
-    n = mesh.n_points
-    corners = mesh.corners
-    if not len(corners):
+    if not mesh.n_cells:
         return mesh
-    line = np.where(mesh.boundary_segment >= 0, mesh.boundary_ring * (int(mesh.boundary_segment.max()) + 1)
-                    + mesh.boundary_segment, -1)
-    border = np.where(mesh.interface_segment >= 0, max(int(line.max()) + 1, 0) + mesh.interface_segment, -1)
-    slide, prv, nxt, fixed = sliding_nodes(
-        np.concatenate([mesh.boundary_edges, mesh.interface_edges]), np.concatenate([line, border])
-    )
-    movable = np.ones(n, dtype=bool)
-    movable[fixed] = False
-    quads = _Quads(corners, n)
-    # a unit frame: scores stay in range for any coordinates; nodes that do not move keep their bits
-    origin = mesh.points.min(axis=0)
-    scale = float((mesh.points.max(axis=0) - origin).max()) or 1.0
-    xy0 = (mesh.points.T - origin[:, None]) / scale  # (2, n)
-    xy = xy0
-    guard = _Guard(xy.ravel()[quads.ct8])
-    xy = _sweep(xy, quads, movable, (slide, prv, nxt), guard, sweeps, settled)
-    line_ends = np.full((n, 2), -1, dtype=np.int64)
-    line_ends[slide, 0], line_ends[slide, 1] = prv, nxt
-    xy = _lift_worst(xy, quads, movable, line_ends, guard, lift_rounds, lift_below)
-    moved = (xy != xy0).any(axis=0)
+    s = _setup(mesh)
+    xy = _sweep(s.xy, s.quads, s.movable, s.sliding, s.guard, sweeps, settled)
+    xy = _lift_worst(xy, s.quads, s.movable, s.line_ends, s.guard, lift_rounds, lift_below)
+    moved = (xy != s.xy).any(axis=0)
     points = mesh.points.copy()
-    points[moved] = origin + scale * xy[:, moved].T
+    points[moved] = s.origin + s.scale * xy[:, moved].T
     return mesh.replace(points=points)

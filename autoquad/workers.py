@@ -107,18 +107,21 @@ def _read_frame(stream) -> bytes | None:
     return data if len(data) == size else None
 
 
-def _close_all_but(*keep: int) -> None:
-    """In a forked worker: close every descriptor the caller had open but the standard streams and
-    ``keep``, so that it holds none of the caller's files, locks (an output folder's), or other
-    workers' pipes (each worker sees the end of its own). The caller's objects are first frozen
-    out of the garbage collector: none of them, collected here, can close a descriptor this
-    worker has since reused."""
+def _release_all_but(*keep: int) -> None:
+    """In a forked worker: point every descriptor the caller had open but the standard streams and
+    ``keep`` at /dev/null, so that it holds none of the caller's files, locks (an output folder's),
+    or other workers' pipes (each worker sees the end of its own). The numbers stay taken: a
+    stream object of the caller that still writes to one (a log file, a redirected sys.stderr)
+    writes to /dev/null, never into a file this worker opens later under that number. The
+    caller's objects are first frozen out of the garbage collector, so that none of them,
+    collected here, closes a descriptor of this worker."""
     gc.freeze()
-    low = 3
-    for fd in sorted(keep):
-        os.closerange(low, fd)
-        low = fd + 1
-    os.closerange(low, os.sysconf("SC_OPEN_MAX"))
+    null = os.open(os.devnull, os.O_RDWR)
+    listing = "/proc/self/fd" if os.path.isdir("/proc/self/fd") else "/dev/fd"
+    for fd in [int(name) for name in os.listdir(listing)]:  # its own descriptor too: harmless
+        if fd > 2 and fd != null and fd not in keep:
+            os.dup2(null, fd, inheritable=False)
+    os.close(null)
 
 
 def _describe(exc: BaseException) -> str:
@@ -303,7 +306,7 @@ class Workers:
         code = 1
         try:  # the worker
             signal.signal(signal.SIGINT, signal.SIG_IGN)  # already ignored when forked from the main thread
-            _close_all_but(inbox, outbox)
+            _release_all_but(inbox, outbox)
             os.dup2(2, 1)  # what the target prints goes to stderr
             serve(self.target, os.fdopen(inbox, "rb"), os.fdopen(outbox, "wb"))
             code = 0

@@ -268,7 +268,8 @@ def rerun_and_interrupt(options: dict) -> None:
         journal = Path(tmp) / "out" / ".autoquad" / "done.jsonl"
         while proc.poll() is None and (not journal.exists() or journal.read_text().count("\n") < 100):
             time.sleep(0.01)
-        os.killpg(proc.pid, signal.SIGINT)
+        if proc.poll() is None:  # a batch that ended first has nothing to interrupt
+            os.killpg(proc.pid, signal.SIGINT)
         start = time.perf_counter()
         err = proc.communicate()[1]
         stop = time.perf_counter() - start

@@ -307,8 +307,13 @@ def test_rerun_skips_complete_outputs_and_redoes_changed_ones(tmp_path):
 def test_results_do_not_depend_on_jobs(tmp_path, parcels_run):
     feats = small_parcels(parcels_run[0])[::3][:80]
     src = write_collection(tmp_path / "in.geojson", feats)
-    one = run_batch([src], tmp_path / "one", jobs=1, kind="quad9", divisions=2)
-    two = run_batch([src], tmp_path / "two", jobs=2, kind="quad9", divisions=2)
+    seen = {1: [], 2: []}  # what progress callbacks see of each result's outline
+    one = run_batch([src], tmp_path / "one", jobs=1, kind="quad9", divisions=2,
+                    progress=lambda d, t, r: seen[1].append(type(r.outline)))
+    two = run_batch([src], tmp_path / "two", jobs=2, kind="quad9", divisions=2,
+                    progress=lambda d, t, r: seen[2].append(type(r.outline)))
+    assert sorted(map(str, seen[1])) == sorted(map(str, seen[2]))
+    assert set(seen[2]) <= {type(None), shapely.MultiPolygon}
     assert 0 < one.counts()["ok"] < len(feats) and two.counts() == one.counts()
     assert comparable_rows(tmp_path / "one") == comparable_rows(tmp_path / "two")
     assert_same_outputs(tmp_path / "one", tmp_path / "two")
@@ -403,11 +408,9 @@ def test_ctrl_c_lock_and_kill_then_the_rerun_gives_the_uninterrupted_outputs(tmp
     assert main(["batch", *args, "--out", str(out)]) == 2
     assert f"locked by process {first.pid}" in capsys.readouterr().err
     # Ctrl-C: the whole process group gets SIGINT; one line, exit 130, nothing half-written
-    os.killpg(first.pid, signal.SIGINT)
-    sent = time.monotonic()
+    os.killpg(first.pid, signal.SIGINT)  # how fast it stops is benchmarks/batch.py's to measure
     err = first.communicate(timeout=60)[1]
-    took = time.monotonic() - sent
-    assert first.returncode == 130 and took < 3.0, (first.returncode, took, err)
+    assert first.returncode == 130, (first.returncode, err)
     line = re.fullmatch(
         r"autoquad: interrupted: (\d+) of 200 features done, (\d+) left; run the same command to resume\n", err
     )
@@ -455,6 +458,22 @@ def test_interrupt_in_process_removes_temporaries_and_the_rerun_resumes(tmp_path
     assert [r.status for r in again.results] == ["skipped"] * 3 + ["ok"] * 9 and seen == [0, 1, 2]
 
 
+def test_an_error_in_a_two_worker_batch_leaves_no_temporary_file(tmp_path):
+    """The caller's callback fails on the first result while the other worker is still writing
+    its (large) mesh: the workers are stopped and its temporary file removed."""
+    boxes = [feature(f"b{k}", shapely.box(0, 0, 1 + 0.01 * k, 1)) for k in range(4)]
+    src = write_collection(tmp_path / "in.geojson", boxes)
+
+    def fail(done, total, result):
+        raise RuntimeError("the caller's progress callback failed")
+
+    for trial in range(3):  # 160,000 quad9 a feature: a write takes tens of milliseconds
+        out = tmp_path / f"out{trial}"
+        with pytest.raises(RuntimeError, match="progress callback failed"):
+            run_batch([src], out, kind="quad9", divisions=20, jobs=2, progress=fail)
+        assert not list(out.glob(".*.tmp")) + list(out.glob(".autoquad/.*.tmp"))
+
+
 SCRIPT = """\
 import threading
 import time
@@ -496,11 +515,9 @@ def test_countries_every_outline_gets_a_row(tmp_path):
     summary = run_batch([ROOT / "data" / "countries.geojson"], tmp_path / "out", front="split")
     rows = json.loads((tmp_path / "out" / "summary.json").read_text())["features"]
     assert len(rows) == len(summary.results) == 177 and len({r["id"] for r in rows}) == 177
-    failed = [r for r in rows if r["status"] == "failed"]
-    assert summary.counts()["ok"] == 177 - len(failed) >= 170
-    for row in failed:  # none since near-duplicate vertices (1e-13 degrees apart) are merged
-        assert issubclass(getattr(autoquad.errors, row["error_type"]), autoquad.AutoquadError) and "vertex" in row["error"]
-    assert len(list((tmp_path / "out").glob("*.npz"))) == 177 - len(failed)
+    # all of them: the near-duplicate vertices (1e-13 degrees apart) of three are merged
+    assert summary.counts() == {"ok": 177, "skipped": 0, "failed": 0}
+    assert {r["status"] for r in rows} == {"ok"} and len(list((tmp_path / "out").glob("*.npz"))) == 177
 
 
 def test_dask_local_cluster_gives_the_same_outputs(tmp_path, parcels_run):

@@ -8,6 +8,7 @@ import shapely
 
 import autoquad
 from autoquad.api import coarse_mesh
+from autoquad.check import element_areas
 from autoquad.errors import OptionError
 from autoquad.geometry import Domain, as_domain
 from autoquad.lattice import lattice_mesh
@@ -96,8 +97,7 @@ def test_graded_size_makes_smaller_elements_where_asked():
     size = lambda xy: 0.01 + 0.06 * xy[:, 0]  # noqa: E731
     m = autoquad.mesh(poly, size=size, front="pair")
     centres = m.points[m.corners].mean(axis=1)
-    p = m.points[m.corners]
-    area = 0.5 * np.abs((p[..., 0] * np.roll(p[..., 1], -1, 1) - p[..., 1] * np.roll(p[..., 0], -1, 1)).sum(1))
+    area = element_areas(m.points, m.corners)
     left, right = centres[:, 0] < 0.25, centres[:, 0] > 0.75
     # asked: about 0.016 on the left, 0.06 on the right (area ratio ~ 14)
     assert np.median(area[right]) > 5 * np.median(area[left])
@@ -162,7 +162,7 @@ def test_cli_size_and_pair_front(tmp_path, capsys):
 def test_size_is_honoured_inside_a_densely_digitised_outline():
     """A 6,000 ft window of the Bronx outline (203 vertices, edges of 20 ft among 6,000 ft of
     water): the outline forces small coarse quads along it. With chord counts from the unweighted
-    mean of length / size, 30 % of the area had elements over 1.4 h; area weights bring it to 1.4 %."""
+    mean of length / size, 31 % of the area had elements over 1.4 h; area weights bring it under 2 %."""
     bronx = as_domain(DATA / "bronx-main.wkt").polygon
     window = bronx.intersection(shapely.box(1027000, 242000, 1033000, 248000))
     h = np.sqrt(window.area / 1000)
@@ -172,3 +172,12 @@ def test_size_is_honoured_inside_a_densely_digitised_outline():
     too_big = np.sqrt(area) >= np.sqrt(2.0) * h
     assert area[too_big].sum() < 0.03 * area.sum()
     assert m.n_cells < 5 * 1000  # small elements along the outline: more than area / h^2, boundedly
+
+
+def test_a_chord_of_quads_without_area_gets_the_plain_mean():
+    """Manual coarse quads flattened to a line: no area to weigh by, the counts still follow size."""
+    flat = autoquad.Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 0.0], [1.0, 0.0], [0.0, 0.0]]),
+                         [[0, 1, 4, 5], [1, 2, 3, 4]])
+    with np.errstate(all="raise"):
+        m, n = chord_counts(flat, 0.25)
+    assert m.tolist() == [4, 4]

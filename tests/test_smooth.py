@@ -162,15 +162,11 @@ def test_max_min_pass_lifts_the_worst_quads():
 
 
 def _smoothing_state(mesh):
-    """The smoothing's set-up for ``mesh`` as :func:`smooth` makes it (unit frame, roles, guard)."""
+    """The smoothing's set-up for ``mesh``, as :func:`smooth` makes it (unit frame, roles, guard)."""
     from autoquad import smooth as S
 
-    quads = S._Quads(mesh.corners, mesh.n_points)
-    slide, prv, nxt, fixed = S.sliding_nodes(mesh.boundary_edges, mesh.boundary_segment)
-    movable = np.ones(mesh.n_points, dtype=bool)
-    movable[fixed] = False
-    xy = (mesh.points.T - mesh.points.min(axis=0)[:, None]) / np.ptp(mesh.points, axis=0).max()
-    return S, quads, (slide, prv, nxt), movable, xy, S._Guard(xy.ravel()[quads.ct8])
+    s = S._setup(mesh)
+    return S, s.quads, s.sliding, s.movable, s.xy, s.guard
 
 
 @pytest.mark.parametrize("name", ["hexagon", "ninegon", "star40"])
@@ -182,9 +178,7 @@ def test_the_kept_scores_are_the_scores_of_the_smoothed_positions(name):
     S, quads, sliding, movable, xy, guard = _smoothing_state(mesh)
     xy = S._sweep(xy, quads, movable, sliding, guard, 8, 1e-5)
     np.testing.assert_array_equal(guard.sj, S._quality_of(xy.ravel()[quads.ct8])[0])
-    ends = np.full((mesh.n_points, 2), -1)
-    ends[sliding[0], 0], ends[sliding[0], 1] = sliding[1], sliding[2]
-    lifted = S._lift_worst(xy, quads, movable, ends, guard, 4, 0.8)
+    lifted = S._lift_worst(xy, quads, movable, S._setup(mesh).line_ends, guard, 4, 0.8)
     assert (lifted != xy).any()  # the max-min pass moved nodes
     np.testing.assert_array_equal(guard.sj, S._quality_of(lifted.ravel()[quads.ct8])[0])
 

@@ -63,10 +63,33 @@ def test_forks_only_where_safe_and_refuses_an_unknown_start():
 
 @pytest.mark.parametrize("start", STARTS)
 def test_workers_hold_none_of_the_callers_files(tmp_path, start):
-    held = os.open(tmp_path / "lock", os.O_RDWR | os.O_CREAT)  # e.g. the lock of an output folder
+    lock = tmp_path / "lock"
+    held = os.open(lock, os.O_RDWR | os.O_CREAT)  # e.g. the lock of an output folder
+    probe = f"(lambda os: os.path.samestat(os.fstat({held}), os.stat({str(lock)!r})))(__import__('os'))"
     try:
         with Workers(2, "builtins:eval", start=start) as pool:
-            replies = [(status, value) for _, status, value in pool.map({k: f"__import__('os').fstat({held})" for k in range(4)})]
+            replies = [(status, value) for _, status, value in pool.map({k: probe for k in range(4)})]
     finally:
         os.close(held)
-    assert all(status == "error" and "Bad file descriptor" in value for status, value in replies), replies
+    # forked: the number now names /dev/null; fresh: it names nothing
+    assert all((status, value) == ("ok", False) or (status == "error" and "Bad file descriptor" in value)
+               for status, value in replies), replies
+
+
+CALLER_LOG = None  # a stream of the caller's (a redirected sys.stderr, a log file) that forked workers inherit
+
+
+@pytest.mark.skipif("fork" not in STARTS, reason="workers are forked on Linux only")
+def test_a_callers_stream_in_a_forked_worker_never_writes_into_the_workers_files(tmp_path):
+    global CALLER_LOG
+    CALLER_LOG = open(tmp_path / "caller.log", "w")
+    output = tmp_path / "output.txt"
+    code = (f"import sys\nf = open({str(output)!r}, 'w')\nlog = sys.modules[{__name__!r}].CALLER_LOG\n"
+            "log.write('the caller logs'); log.flush(); f.close()")
+    try:
+        with Workers(1, "builtins:exec", start="fork") as pool:
+            replies = list(pool.map({0: code}))
+    finally:
+        CALLER_LOG.close()
+    assert [status for _, status, _ in replies] == ["ok"], replies
+    assert output.read_text() == "" and (tmp_path / "caller.log").read_text() == ""

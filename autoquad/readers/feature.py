@@ -47,9 +47,11 @@ class Feature:
 
     def digest(self) -> str:
         """sha256 (hex) of the feature's geometry, properties (they may name rings and edges, so
-        they shape the output) and CRS (if any); the same feature always gives the same digest.
-        A GeoJSON mapping counts as its pickle (binary floats: a twentieth of the time of JSON
-        text), so its members' order counts too."""
+        they shape the output) and CRS (if any); the same feature read the same way always gives
+        the same digest. A GeoJSON mapping counts as its pickle (binary floats: a twentieth of the
+        time of JSON text), so its members' order counts too, and so does which of its strings
+        are one object (as a reader shares them): an equal mapping built otherwise may digest
+        differently, and is then meshed again rather than skipped."""
         raw = self.geometry
         if isinstance(raw, bytes):
             data = raw
